@@ -1,0 +1,37 @@
+#pragma once
+// A time step is an ordered list of stages that the scene assembles; each stage times itself
+// (and is a PETSc log stage, so that -log_view shows the same split).
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "wetcd/app/state.hpp"
+
+namespace wetcd {
+
+class Stage {
+ public:
+  virtual ~Stage() = default;
+  virtual std::string name() const = 0;
+  virtual void run(SimulationState& state) = 0;
+};
+
+class Pipeline {
+ public:
+  void add(std::unique_ptr<Stage> stage);
+  void run(SimulationState& state);
+  std::vector<std::string> stage_names() const;
+  // Seconds spent in each stage so far, in pipeline order.
+  std::vector<std::pair<std::string, double>> timings() const;
+
+ private:
+  struct Entry {
+    std::unique_ptr<Stage> stage;
+    double seconds = 0;
+    int petsc_stage = -1;
+  };
+  std::vector<Entry> entries_;
+};
+
+}  // namespace wetcd

@@ -1,0 +1,69 @@
+#pragma once
+// The driver: builds the state and the pipeline a scene needs, then runs the steps and writes
+// what the scene asks for (series, snapshots, checkpoints, profile). Everything that can be
+// wrong with the input is checked in the constructor, before anything is written.
+#include <chrono>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <mpi.h>
+
+#include "wetcd/app/dry_stages.hpp"
+#include "wetcd/app/pipeline.hpp"
+#include "wetcd/app/state.hpp"
+#include "wetcd/io/state_record.hpp"
+#include "wetcd/io/xdmf.hpp"
+#include "wetcd/scene/scene.hpp"
+
+namespace wetcd {
+
+struct RunOptions {
+  std::string output_dir;  // empty: out/NAME
+  std::string restart;     // checkpoint to continue from, or empty
+  bool progress = true;    // progress lines on rank 0
+};
+
+enum ExitCode { kDone = 0, kBadInput = 1, kRuntimeFailure = 2, kStoppedBySignal = 3 };
+
+class Simulation {
+ public:
+  Simulation(scene::Scene scene, RunOptions options, MPI_Comm comm);
+
+  // Runs to the scene's last step; returns the exit code (0, 2 or 3).
+  int run();
+  // One step without output (tests, benchmarks).
+  void step();
+
+  const SimulationState& state() const { return state_; }
+  const scene::Scene& scene() const { return scene_; }
+  const std::string& output_dir() const { return options_.output_dir; }
+  io::StateRecord record(bool from_step_start = false) const;
+  std::vector<std::string> series_columns() const;
+  std::vector<double> series_row(double wall_seconds) const;
+  double kinetic_energy() const;
+  // Love-Weber stress of the contact network over the domain volume (compression > 0).
+  Vec3 stress_diagonal() const;
+
+ private:
+  void build_particles();
+  void restore(const io::StateRecord& r);
+  void validate_initial_state() const;
+  void write_checkpoint(bool from_step_start);
+  void write_snapshot();
+  void write_profile() const;
+  void progress_line(double wall_seconds) const;
+
+  scene::Scene scene_;
+  RunOptions options_;
+  MPI_Comm comm_;
+  int rank_ = 0, ranks_ = 1;
+  SimulationState state_;
+  Pipeline pipeline_;
+  std::shared_ptr<StepStart> step_start_;
+  std::vector<io::XdmfEntry> snapshots_;
+  std::uint64_t first_step_ = 0;  // of this run (restart step or 0)
+  std::chrono::steady_clock::time_point started_;
+};
+
+}  // namespace wetcd

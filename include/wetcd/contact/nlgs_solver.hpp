@@ -1,0 +1,46 @@
+#pragma once
+// Non-linear Gauss-Seidel for Contact Dynamics (Moreau; chapter Sec. 3.1, DESIGN.md Sec. 4).
+// Unknowns are the contact impulses over the step. Each contact's local problem is solved
+// exactly: Signorini with the gap term (u_n >= -gap/dt at the end of the step, complementary
+// to r_n >= 0), then Coulomb (|r_t| <= mu r_n; for spheres the tangential Delassus block is
+// isotropic, so the projection of the sticking trial onto the disc is exact).
+// The kernel sees only the arrays it works on and never calls MPI; a caller that spreads
+// contacts over ranks exchanges velocity corrections between sweeps.
+#include <cstdint>
+#include <vector>
+
+#include "wetcd/core/contacts.hpp"
+#include "wetcd/core/particles.hpp"
+#include "wetcd/core/wall.hpp"
+
+namespace wetcd {
+
+struct NlgsParameters {
+  double dt = 0;
+  double friction = 0;  // grain-grain; grain-wall friction is per wall
+  double tolerance = 1e-5;
+  std::uint64_t max_iterations = 1000;
+  std::uint64_t seed = 12345;
+  std::uint64_t block_size = 128;
+};
+
+struct NlgsReport {
+  std::uint64_t iterations = 0;
+  double residual = 0;  // sum |delta r| / sum |r| of the last sweep (L1 over components)
+  bool converged = false;
+  std::uint64_t contact_updates = 0;
+};
+
+class NlgsSolver {
+ public:
+  // Particle velocities enter as the free velocities of the step and leave as the end-of-step
+  // velocities; wall velocities likewise (only stress walls change). `step` seeds the order.
+  NlgsReport solve(Particles& p, std::vector<Wall>& walls, ContactSet& c, WallContactSet& w,
+                   const NlgsParameters& prm, std::uint64_t step);
+
+ private:
+  std::vector<std::uint32_t> blocks_;
+  std::vector<double> wall_vn_, wall_inv_mass_, wall_mu_;
+};
+
+}  // namespace wetcd

@@ -1,0 +1,36 @@
+#pragma once
+// Contacts in structure-of-arrays form, stored in the order of their first particle (which
+// is the space-filling-curve order of the particles), so that a sweep walks memory forward.
+// Pairs are keyed by local indices i < j; the impulse r is what i gives j over the step
+// (global axes). Wall contacts pair a wall index with a particle; r is what the wall gives
+// the particle.
+#include <cstdint>
+#include <vector>
+
+namespace wetcd {
+
+struct ContactSet {
+  std::vector<std::uint32_t> i, j;
+  std::vector<double> nx, ny, nz;  // unit normal from i to j
+  std::vector<double> gap;         // surface gap at the start of the step (< 0: overlap)
+  std::vector<double> inv_an;      // 1 / normal Delassus entry
+  std::vector<double> inv_at;      // 1 / tangential Delassus entry
+  std::vector<double> rx, ry, rz;  // impulse (warm-started)
+
+  std::size_t size() const { return i.size(); }
+  void clear();
+  void resize(std::size_t m);
+};
+
+struct WallContactSet {
+  std::vector<std::uint32_t> wall, particle;
+  std::vector<double> gap;
+  std::vector<double> inv_an, inv_at;
+  std::vector<double> rx, ry, rz;
+
+  std::size_t size() const { return particle.size(); }
+  void clear();
+  void resize(std::size_t m);
+};
+
+}  // namespace wetcd

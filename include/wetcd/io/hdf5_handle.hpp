@@ -1,0 +1,162 @@
+#pragma once
+// Thin C++ layer over the parallel HDF5 C API: handles that close themselves, and an open file
+// whose helpers read and write whole datasets and attributes. Files are always opened through
+// the MPI-IO driver and datasets are transferred collectively, so every rank of the file's
+// communicator must call every helper, in the same order, with the same dataset names.
+// Tables are split over ranks by rows: each rank passes its own rows and a RowRange that says
+// where they go (distribute_rows computes it). Every HDF5 failure becomes an Hdf5Error.
+#include <hdf5.h>
+#include <mpi.h>
+
+#include <concepts>
+#include <cstdint>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace wetcd::io {
+
+// An HDF5 call failed. Carries the file and the object (dataset, group or attribute) involved;
+// what() reads "FILE: OBJECT: what failed (HDF5: innermost library message)".
+class Hdf5Error : public std::runtime_error {
+ public:
+  Hdf5Error(const std::string& file, const std::string& object, const std::string& problem);
+  const std::string& file() const { return file_; }
+  const std::string& object() const { return object_; }
+  // The problem without the "FILE: " prefix, for callers that name the file themselves.
+  const std::string& detail() const { return detail_; }
+
+ private:
+  std::string file_, object_, detail_;
+};
+
+// Owns one hid_t and closes it with Close on destruction. Non-copyable, movable.
+template <herr_t (*Close)(hid_t)>
+class Handle {
+ public:
+  Handle() = default;
+  explicit Handle(hid_t id) : id_(id) {}
+  ~Handle() { reset(); }
+  Handle(const Handle&) = delete;
+  Handle& operator=(const Handle&) = delete;
+  Handle(Handle&& other) noexcept : id_(std::exchange(other.id_, H5I_INVALID_HID)) {}
+  Handle& operator=(Handle&& other) noexcept {
+    if (this != &other) {
+      reset();
+      id_ = std::exchange(other.id_, H5I_INVALID_HID);
+    }
+    return *this;
+  }
+
+  hid_t get() const { return id_; }
+  bool valid() const { return id_ >= 0; }
+  // Closes now and reports whether the close succeeded (destructors cannot report).
+  bool close() { return !valid() || Close(std::exchange(id_, H5I_INVALID_HID)) >= 0; }
+  void reset() {
+    if (valid()) Close(std::exchange(id_, H5I_INVALID_HID));
+  }
+
+ private:
+  hid_t id_ = H5I_INVALID_HID;
+};
+
+using FileHandle = Handle<H5Fclose>;
+using GroupHandle = Handle<H5Gclose>;
+using DatasetHandle = Handle<H5Dclose>;
+using DataspaceHandle = Handle<H5Sclose>;
+using PropertyListHandle = Handle<H5Pclose>;
+using AttributeHandle = Handle<H5Aclose>;
+using DatatypeHandle = Handle<H5Tclose>;
+using ObjectHandle = Handle<H5Oclose>;
+
+// The element types the helpers store (little-endian IEEE / fixed-width integers on disk).
+template <class T>
+concept Hdf5Number = std::same_as<T, double> || std::same_as<T, std::uint64_t> ||
+                     std::same_as<T, std::uint32_t> || std::same_as<T, std::int32_t>;
+
+// Rows [offset, offset + count) of a table of `total` rows live on this rank.
+struct RowRange {
+  std::uint64_t offset = 0;
+  std::uint64_t count = 0;
+  std::uint64_t total = 0;
+};
+
+// Collective: rank r's rows follow those of ranks < r; total is the sum over ranks.
+RowRange distribute_rows(MPI_Comm comm, std::uint64_t local_rows);
+// All rows on this rank (every rank reads or holds the whole table).
+inline RowRange all_rows(std::uint64_t rows) { return {0, rows, rows}; }
+
+struct DatasetShape {
+  int rank = 0;               // number of dimensions: 1 or 2
+  std::uint64_t rows = 0;     // first dimension
+  std::uint64_t columns = 1;  // second dimension, 1 for 1-D datasets
+};
+
+// An HDF5 file opened collectively on a communicator with the MPI-IO driver.
+class Hdf5File {
+ public:
+  enum class Mode { CreateTruncate, ReadOnly };
+
+  Hdf5File(const std::string& path, MPI_Comm comm, Mode mode);
+  ~Hdf5File() = default;  // members close in reverse order; close() reports failures instead
+  Hdf5File(Hdf5File&&) noexcept = default;
+  Hdf5File& operator=(Hdf5File&&) noexcept = default;
+
+  const std::string& path() const { return path_; }
+  MPI_Comm comm() const { return comm_; }
+  hid_t id() const { return file_.get(); }
+
+  // Collective. Flushes and closes; throws if HDF5 could not finish the file (e.g. disk full).
+  void close();
+
+  void create_group(const std::string& group);
+  // True when every component of the absolute path (e.g. "/particles/id") exists.
+  bool exists(const std::string& object_path) const;
+  DatasetShape dataset_shape(const std::string& dataset) const;
+
+  // Creates a dataset of shape (rows.total) or (rows.total, columns) and writes this rank's
+  // rows (local holds rows.count rows, row-major). A table of 0 rows is created empty.
+  template <Hdf5Number T>
+  void write_1d(const std::string& dataset, std::span<const T> local, const RowRange& rows);
+  template <Hdf5Number T>
+  void write_2d(const std::string& dataset, std::span<const T> local, std::size_t columns,
+                const RowRange& rows);
+  // Fixed-length, null-padded strings (parallel HDF5 cannot write variable-length data).
+  void write_strings(const std::string& dataset, const std::vector<std::string>& local,
+                     const RowRange& rows);
+
+  // Reads rows [rows.offset, rows.offset + rows.count) of all columns, row-major; the dataset's
+  // element kind (float / integer) must match T.
+  template <Hdf5Number T>
+  std::vector<T> read(const std::string& dataset, const RowRange& rows) const;
+  template <Hdf5Number T>
+  std::vector<T> read(const std::string& dataset) const;
+  // A 1-D dataset of fixed- or variable-length strings, all rows.
+  std::vector<std::string> read_strings(const std::string& dataset) const;
+
+  // Attributes of an object ("/" for the root group). Writing is collective and all ranks must
+  // pass the same value.
+  template <Hdf5Number T>
+  void write_attribute(const std::string& object, const std::string& name, T value);
+  void write_string_attribute(const std::string& object, const std::string& name,
+                              const std::string& value);
+  bool has_attribute(const std::string& object, const std::string& name) const;
+  template <Hdf5Number T>
+  T read_attribute(const std::string& object, const std::string& name) const;
+  std::string read_string_attribute(const std::string& object, const std::string& name) const;
+
+ private:
+  template <Hdf5Number T>
+  void write_rows(const std::string& dataset, const T* local, int dimensions, std::size_t columns,
+                  const RowRange& rows);
+  [[noreturn]] void fail(const std::string& object, const std::string& problem) const;
+
+  std::string path_;
+  MPI_Comm comm_ = MPI_COMM_NULL;
+  FileHandle file_;
+  PropertyListHandle collective_transfer_;  // dataset transfer list: H5FD_MPIO_COLLECTIVE
+};
+
+}  // namespace wetcd::io

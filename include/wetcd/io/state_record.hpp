@@ -1,0 +1,45 @@
+#pragma once
+// What a snapshot or a checkpoint holds, gathered in global id order so that the file layout
+// does not depend on how the particles are spread over ranks or ordered in memory.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace wetcd::io {
+
+struct StateRecord {
+  // root attributes
+  std::uint64_t step = 0;
+  double time = 0;
+  double dt = 0;
+  int ranks = 1;
+  std::string scene_hash;  // fingerprint of the physics keys of the resolved scene
+  std::string scene_name;
+
+  // /particles, N rows, ascending id
+  std::vector<std::uint64_t> id;
+  std::vector<double> position;          // N*3, row-major
+  std::vector<double> velocity;          // N*3
+  std::vector<double> angular_velocity;  // N*3
+  std::vector<double> radius;            // N
+  std::vector<double> film_volume;       // N, or empty for dry scenes (then not written)
+
+  // /contacts, M rows, ids[0] < ids[1], sorted by (ids[0], ids[1])
+  std::vector<std::uint64_t> contact_ids;  // M*2
+  std::vector<double> contact_impulse;     // M*3, what ids[0] gives ids[1] over the step
+
+  // /wall_contacts, K rows
+  std::vector<std::uint64_t> wall_contact_particle;  // K (particle id)
+  std::vector<std::uint32_t> wall_contact_wall;      // K (index into /walls)
+  std::vector<double> wall_contact_impulse;          // K*3, on the grain
+
+  // /walls, W rows
+  std::vector<std::string> wall_name;
+  std::vector<double> wall_position;  // W*3, the wall's reference point
+  std::vector<double> wall_velocity;  // W*3
+  std::vector<double> wall_force;     // W*3, exerted by the grains on the wall
+
+  std::size_t particle_count() const { return id.size(); }
+};
+
+}  // namespace wetcd::io

@@ -1,0 +1,84 @@
+#pragma once
+// A scene: the validated, typed form of a scene file with every default filled in.
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
+
+#include "wetcd/core/vec3.hpp"
+
+namespace wetcd::scene {
+
+struct ParticleRow {
+  Vec3 position;
+  double radius = 0;
+  Vec3 velocity;
+};
+
+struct GenerateSpec {
+  std::uint64_t count = 0;
+  double radius = 0, radius_max = 0;
+  double solid_fraction = 0;  // 0: no growth
+  std::uint64_t seed = 1;
+  Vec3 region_min, region_max;
+  double growth_rate = 0.002;
+  double overlap_tolerance = 1e-5;
+};
+
+struct WallSpec {
+  std::string name;
+  Vec3 point, normal, velocity;
+  bool stress_controlled = false;
+  double stress = 0;
+  double mass = 0;  // 0: the total grain mass (resolved once the grains exist)
+  double friction = 0;
+};
+
+struct SolverSpec {
+  double tolerance = 1e-5;
+  std::uint64_t max_iterations = 1000;
+  std::uint64_t seed = 12345;
+  std::uint64_t block_size = 128;
+};
+
+struct OutputSpec {
+  std::uint64_t every = 100, snapshot_every = 0, checkpoint_every = 0;
+};
+
+struct Scene {
+  std::string file;  // the scene file as given (for messages)
+  std::string name;
+  Vec3 domain_min, domain_max;
+  std::array<bool, 3> periodic{false, false, false};
+  Vec3 gravity;
+  double density = 0;
+  bool fixed = false;
+  enum class Source { List, File, Generate } source = Source::List;
+  std::vector<ParticleRow> rows;  // List and File sources
+  GenerateSpec generate;
+  std::vector<WallSpec> walls;
+  double friction = 0.3;
+  double search_margin = 0.05;
+  SolverSpec solver;
+  double dt = 0;
+  std::uint64_t steps = 0;
+  OutputSpec output;
+  std::string liquid_model = "none";
+
+  YAML::Node resolved;       // the scene with defaults filled (what `wetcd check` prints)
+  std::string physics_hash;  // fingerprint of everything but time, output and solver keys
+
+  Vec3 domain_length() const { return domain_max - domain_min; }
+};
+
+// Reads, overrides (dotted KEY=VALUE), validates and types a scene. Throws InputError with
+// a message "FILE: key 'K': what was expected" on any problem.
+Scene load_scene(const std::string& file, const std::vector<std::string>& overrides = {});
+// Same, from YAML text (tests); `file` only labels the messages.
+Scene parse_scene(const std::string& yaml_text, const std::string& file,
+                  const std::vector<std::string>& overrides = {});
+std::string emit_resolved(const Scene& s);
+
+}  // namespace wetcd::scene

@@ -1,0 +1,69 @@
+"""Command line: python -m wetcd_post {series,snapshot,report} ..."""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import List, Optional
+
+
+def _parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="python -m wetcd_post",
+                                 description="Plots of a wetcd output directory.")
+    sub = ap.add_subparsers(dest="command", required=True)
+    s = sub.add_parser("series", help="plot DIR/series.csv against time")
+    s.add_argument("dir", help="output directory (or a series.csv file)")
+    s.add_argument("--png", help="output image (default DIR/series.png)")
+    s.add_argument("--columns", nargs="+", help="plot only these columns, one panel each")
+    s = sub.add_parser("snapshot", help="draw the particles of one snapshot")
+    s.add_argument("file", help="snap_NNNNNNNN.h5 (or checkpoint) file")
+    s.add_argument("--png", help="output image (default FILE with .png suffix)")
+    s.add_argument("--axis", choices=("x", "y", "z"), default="y",
+                   help="view along this axis (default y)")
+    s = sub.add_parser("report", help="series.png and the last snapshot's snapshot.png in DIR")
+    s.add_argument("dir", help="output directory")
+    s.add_argument("--axis", choices=("x", "y", "z"), default="y")
+    return ap
+
+
+def _run(args) -> int:
+    from .plots import plot_series, plot_snapshot
+    from .series import series_path
+    from .snapshot import list_snapshots
+
+    if args.command == "series":
+        series_path(args.dir)  # clear error before importing/plotting
+        print(plot_series(args.dir, args.png, columns=args.columns))
+        return 0
+    if args.command == "snapshot":
+        if not Path(args.file).is_file():
+            raise FileNotFoundError(f"snapshot file not found: {args.file}")
+        print(plot_snapshot(args.file, args.png, axis=args.axis))
+        return 0
+    # report
+    d = Path(args.dir)
+    if not d.is_dir():
+        raise FileNotFoundError(f"output directory not found: {d}")
+    series_path(d)
+    print(plot_series(d, d / "series.png"))
+    snaps = list_snapshots(d)
+    if not snaps:
+        print(f"wetcd_post: warning: no snap_NNNNNNNN.h5 in {d}, snapshot.png not drawn",
+              file=sys.stderr)
+        return 0
+    print(plot_snapshot(snaps[-1], d / "snapshot.png", axis=args.axis))
+    return 0
+
+
+def main(argv: Optional[List[str]] = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        return _run(args)
+    except (FileNotFoundError, KeyError, ValueError, OSError) as e:
+        msg = e.args[0] if isinstance(e, KeyError) and e.args else e
+        print(f"wetcd_post: error: {msg}", file=sys.stderr)
+        return 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,254 @@
+#include "wetcd/contact/contact_detection.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "wetcd/core/errors.hpp"
+
+namespace wetcd {
+
+bool ContactDetection::range_fits(double cutoff) const {
+  for (int a = 0; a < 3; ++a)
+    if (domain_.periodic[a] && domain_.length(a) < 2 * cutoff) return false;
+  return true;
+}
+
+void ContactDetection::build_cells(const Particles& p, double cutoff) {
+  const std::size_t n = p.size();
+  // Cells no smaller than the cutoff; at most a few per particle so that huge empty domains
+  // do not cost memory.
+  double edge = cutoff;
+  for (;;) {
+    double cells = 1;
+    for (int a = 0; a < 3; ++a) {
+      dims_[a] = std::max(1, int(std::floor(domain_.length(a) / edge)));
+      cells *= dims_[a];
+    }
+    if (cells <= 8.0 * double(n) + 64) break;
+    edge *= 1.5;
+  }
+  const std::size_t ncells = std::size_t(dims_[0]) * dims_[1] * dims_[2];
+  cell_start_.assign(ncells + 1, 0);
+  cell_of_.resize(n);
+  cell_items_.resize(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double pos[3] = {p.x[k], p.y[k], p.z[k]};
+    int c[3];
+    for (int a = 0; a < 3; ++a) {
+      const double q = std::floor((pos[a] - domain_.lo[a]) / domain_.length(a) * dims_[a]);
+      c[a] = q < 0 ? 0 : (q >= dims_[a] ? dims_[a] - 1 : int(q));
+    }
+    cell_of_[k] = std::uint32_t((c[2] * dims_[1] + c[1]) * dims_[0] + c[0]);
+    ++cell_start_[cell_of_[k] + 1];
+  }
+  for (std::size_t c = 0; c < ncells; ++c) cell_start_[c + 1] += cell_start_[c];
+  // Counting sort keeps the particle order inside each cell.
+  std::vector<std::uint32_t>& fill = sort_index_;
+  fill.assign(cell_start_.begin(), cell_start_.end() - 1);
+  for (std::size_t k = 0; k < n; ++k) cell_items_[fill[cell_of_[k]]++] = std::uint32_t(k);
+}
+
+void ContactDetection::detect(const Particles& p, const std::vector<Wall>& walls, double margin,
+                              const ContactSet& previous, const WallContactSet& previous_walls, ContactSet& out,
+                              WallContactSet& out_walls) {
+  const std::size_t n = p.size();
+  double rmax = 0;
+  for (std::size_t k = 0; k < n; ++k) rmax = std::max(rmax, p.radius[k]);
+  const double cutoff = 2 * rmax + margin;
+  if (!range_fits(cutoff))
+    throw RuntimeFailure("the interaction range " + std::to_string(cutoff) +
+                         " exceeds half of a periodic extent of the domain");
+  build_cells(p, cutoff);
+
+  // Distinct neighbour cells along each axis (a periodic axis with fewer than 3 cells must not
+  // visit a cell twice).
+  auto neighbours = [&](int a, int c, int list[3]) {
+    int count = 0;
+    for (int d = -1; d <= 1; ++d) {
+      int q = c + d;
+      if (domain_.periodic[a]) {
+        q = (q + dims_[a]) % dims_[a];
+      } else if (q < 0 || q >= dims_[a]) {
+        continue;
+      }
+      bool seen = false;
+      for (int k = 0; k < count; ++k) seen = seen || list[k] == q;
+      if (!seen) list[count++] = q;
+    }
+    return count;
+  };
+
+  out.clear();
+  std::size_t prev = 0;
+  const std::size_t nprev = previous.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t first = out.size();
+    const std::uint32_t ci = cell_of_[i];
+    const int c0 = int(ci % dims_[0]), c1 = int((ci / dims_[0]) % dims_[1]), c2 = int(ci / (dims_[0] * dims_[1]));
+    int nb0[3], nb1[3], nb2[3];
+    const int n0 = neighbours(0, c0, nb0), n1 = neighbours(1, c1, nb1), n2 = neighbours(2, c2, nb2);
+    const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ri = p.radius[i];
+    for (int a2 = 0; a2 < n2; ++a2)
+      for (int a1 = 0; a1 < n1; ++a1)
+        for (int a0 = 0; a0 < n0; ++a0) {
+          const std::uint32_t cell = std::uint32_t((nb2[a2] * dims_[1] + nb1[a1]) * dims_[0] + nb0[a0]);
+          for (std::uint32_t s = cell_start_[cell]; s < cell_start_[cell + 1]; ++s) {
+            const std::uint32_t j = cell_items_[s];
+            if (j <= i) continue;
+            if (p.inv_mass[i] == 0 && p.inv_mass[j] == 0) continue;  // two immobile grains
+            const double dx = domain_.minimum_image(0, p.x[j] - xi);
+            const double dy = domain_.minimum_image(1, p.y[j] - yi);
+            const double dz = domain_.minimum_image(2, p.z[j] - zi);
+            const double reach = ri + p.radius[j] + margin;
+            const double d2 = dx * dx + dy * dy + dz * dz;
+            if (d2 >= reach * reach) continue;
+            const double d = std::sqrt(d2);
+            const std::size_t m = out.size();
+            out.resize(m + 1);
+            out.i[m] = std::uint32_t(i);
+            out.j[m] = j;
+            out.nx[m] = dx / d;
+            out.ny[m] = dy / d;
+            out.nz[m] = dz / d;
+            out.gap[m] = d - ri - p.radius[j];
+            const double an = p.inv_mass[i] + p.inv_mass[j];
+            const double at = an + ri * ri * p.inv_inertia[i] + p.radius[j] * p.radius[j] * p.inv_inertia[j];
+            out.inv_an[m] = 1.0 / an;
+            out.inv_at[m] = 1.0 / at;
+            out.rx[m] = out.ry[m] = out.rz[m] = 0;
+          }
+        }
+    // Order this particle's partners by j (insertion sort: a handful of entries), then take
+    // the warm start from the previous set, which is ordered the same way.
+    for (std::size_t a = first + 1; a < out.size(); ++a)
+      for (std::size_t b = a; b > first && out.j[b - 1] > out.j[b]; --b) {
+        std::swap(out.j[b - 1], out.j[b]);
+        std::swap(out.nx[b - 1], out.nx[b]);
+        std::swap(out.ny[b - 1], out.ny[b]);
+        std::swap(out.nz[b - 1], out.nz[b]);
+        std::swap(out.gap[b - 1], out.gap[b]);
+        std::swap(out.inv_an[b - 1], out.inv_an[b]);
+        std::swap(out.inv_at[b - 1], out.inv_at[b]);
+      }
+    for (std::size_t m = first; m < out.size(); ++m) {
+      while (prev < nprev && (previous.i[prev] < i || (previous.i[prev] == i && previous.j[prev] < out.j[m]))) ++prev;
+      if (prev < nprev && previous.i[prev] == i && previous.j[prev] == out.j[m]) {
+        out.rx[m] = previous.rx[prev];
+        out.ry[m] = previous.ry[prev];
+        out.rz[m] = previous.rz[prev];
+      }
+    }
+  }
+
+  out_walls.clear();
+  std::size_t wprev = 0;
+  const std::size_t nwprev = previous_walls.size();
+  for (std::size_t i = 0; i < p.owned; ++i) {
+    for (std::uint32_t w = 0; w < walls.size(); ++w) {
+      const Wall& wall = walls[w];
+      if (p.inv_mass[i] == 0 && wall.inv_mass() == 0) continue;
+      const double gap = (p.x[i] - wall.point.x) * wall.normal.x + (p.y[i] - wall.point.y) * wall.normal.y +
+                         (p.z[i] - wall.point.z) * wall.normal.z - p.radius[i];
+      if (gap >= margin) continue;
+      const std::size_t m = out_walls.size();
+      out_walls.resize(m + 1);
+      out_walls.wall[m] = w;
+      out_walls.particle[m] = std::uint32_t(i);
+      out_walls.gap[m] = gap;
+      out_walls.inv_an[m] = 1.0 / (p.inv_mass[i] + wall.inv_mass());
+      out_walls.inv_at[m] = 1.0 / (p.inv_mass[i] + p.radius[i] * p.radius[i] * p.inv_inertia[i]);
+      out_walls.rx[m] = out_walls.ry[m] = out_walls.rz[m] = 0;
+      while (wprev < nwprev && (previous_walls.particle[wprev] < i ||
+                                (previous_walls.particle[wprev] == i && previous_walls.wall[wprev] < w)))
+        ++wprev;
+      if (wprev < nwprev && previous_walls.particle[wprev] == i && previous_walls.wall[wprev] == w) {
+        out_walls.rx[m] = previous_walls.rx[wprev];
+        out_walls.ry[m] = previous_walls.ry[wprev];
+        out_walls.rz[m] = previous_walls.rz[wprev];
+      }
+    }
+  }
+}
+
+void ContactDetection::reindex(const std::vector<std::uint32_t>& new_index, ContactSet& c, WallContactSet& w) {
+  const std::size_t m = c.size();
+  for (std::size_t k = 0; k < m; ++k) {
+    std::uint32_t a = new_index[c.i[k]], b = new_index[c.j[k]];
+    if (a > b) {
+      std::swap(a, b);
+      c.nx[k] = -c.nx[k];
+      c.ny[k] = -c.ny[k];
+      c.nz[k] = -c.nz[k];
+      c.rx[k] = -c.rx[k];
+      c.ry[k] = -c.ry[k];
+      c.rz[k] = -c.rz[k];
+    }
+    c.i[k] = a;
+    c.j[k] = b;
+  }
+  sort_index_.resize(m);
+  std::iota(sort_index_.begin(), sort_index_.end(), 0u);
+  std::sort(sort_index_.begin(), sort_index_.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return c.i[a] != c.i[b] ? c.i[a] < c.i[b] : c.j[a] < c.j[b];
+  });
+  scratch_.resize(m);
+  for (std::size_t k = 0; k < m; ++k) {
+    const std::uint32_t s = sort_index_[k];
+    scratch_.i[k] = c.i[s];
+    scratch_.j[k] = c.j[s];
+    scratch_.nx[k] = c.nx[s];
+    scratch_.ny[k] = c.ny[s];
+    scratch_.nz[k] = c.nz[s];
+    scratch_.gap[k] = c.gap[s];
+    scratch_.inv_an[k] = c.inv_an[s];
+    scratch_.inv_at[k] = c.inv_at[s];
+    scratch_.rx[k] = c.rx[s];
+    scratch_.ry[k] = c.ry[s];
+    scratch_.rz[k] = c.rz[s];
+  }
+  std::swap(c, scratch_);
+
+  const std::size_t mw = w.size();
+  for (std::size_t k = 0; k < mw; ++k) w.particle[k] = new_index[w.particle[k]];
+  sort_index_.resize(mw);
+  std::iota(sort_index_.begin(), sort_index_.end(), 0u);
+  std::sort(sort_index_.begin(), sort_index_.end(), [&](std::uint32_t a, std::uint32_t b) {
+    return w.particle[a] != w.particle[b] ? w.particle[a] < w.particle[b] : w.wall[a] < w.wall[b];
+  });
+  scratch_walls_.resize(mw);
+  for (std::size_t k = 0; k < mw; ++k) {
+    const std::uint32_t s = sort_index_[k];
+    scratch_walls_.wall[k] = w.wall[s];
+    scratch_walls_.particle[k] = w.particle[s];
+    scratch_walls_.gap[k] = w.gap[s];
+    scratch_walls_.inv_an[k] = w.inv_an[s];
+    scratch_walls_.inv_at[k] = w.inv_at[s];
+    scratch_walls_.rx[k] = w.rx[s];
+    scratch_walls_.ry[k] = w.ry[s];
+    scratch_walls_.rz[k] = w.rz[s];
+  }
+  std::swap(w, scratch_walls_);
+}
+
+double ContactDetection::max_overlap(const Particles& p, const std::vector<Wall>& walls, const ContactSet& c,
+                                     const WallContactSet& w) const {
+  double worst = 0;
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    const std::uint32_t i = c.i[k], j = c.j[k];
+    const double dx = domain_.minimum_image(0, p.x[j] - p.x[i]);
+    const double dy = domain_.minimum_image(1, p.y[j] - p.y[i]);
+    const double dz = domain_.minimum_image(2, p.z[j] - p.z[i]);
+    const double gap = std::sqrt(dx * dx + dy * dy + dz * dz) - p.radius[i] - p.radius[j];
+    worst = std::max(worst, -gap);
+  }
+  for (std::size_t k = 0; k < w.size(); ++k) {
+    const Wall& wall = walls[w.wall[k]];
+    const std::uint32_t i = w.particle[k];
+    const double gap = dot(p.position(i) - wall.point, wall.normal) - p.radius[i];
+    worst = std::max(worst, -gap);
+  }
+  return worst;
+}
+
+}  // namespace wetcd

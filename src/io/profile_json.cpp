@@ -1,0 +1,72 @@
+#include "wetcd/io/profile_json.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "wetcd/core/errors.hpp"
+
+namespace wetcd::io {
+
+namespace {
+
+std::string json_string(const std::string& text) {
+  std::string out = "\"";
+  for (unsigned char c : text) {
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\b': out += "\\b"; break;
+      case '\f': out += "\\f"; break;
+      case '\n': out += "\\n"; break;
+      case '\r': out += "\\r"; break;
+      case '\t': out += "\\t"; break;
+      default:
+        if (c < 0x20) {
+          char escape[8];
+          std::snprintf(escape, sizeof escape, "\\u%04x", c);
+          out += escape;
+        } else {
+          out += static_cast<char>(c);  // UTF-8 bytes pass through unchanged
+        }
+    }
+  }
+  return out + "\"";
+}
+
+std::string json_number(double value) {
+  if (!std::isfinite(value)) return "null";
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.17g", value);
+  return buffer;
+}
+
+}  // namespace
+
+void write_profile_json(const std::string& path, int ranks, std::uint64_t steps,
+                        std::uint64_t contact_updates,
+                        const std::vector<std::pair<std::string, double>>& stages) {
+  std::string text = "{\n  \"ranks\": " + std::to_string(ranks) +
+                     ",\n  \"steps\": " + std::to_string(steps) +
+                     ",\n  \"contact_updates\": " + std::to_string(contact_updates) +
+                     ",\n  \"stages\": {";
+  for (std::size_t i = 0; i < stages.size(); ++i)
+    text += std::string(i ? "," : "") + "\n    " + json_string(stages[i].first) + ": " +
+            json_number(stages[i].second);
+  text += stages.empty() ? "}\n}\n" : "\n  }\n}\n";
+
+  const std::string temporary = path + ".tmp";
+  {
+    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+    out << text;
+    out.close();
+    if (!out) throw RuntimeFailure("cannot write " + temporary);
+  }
+  std::error_code error;
+  std::filesystem::rename(temporary, path, error);
+  if (error)
+    throw RuntimeFailure("cannot rename " + temporary + " onto " + path + ": " + error.message());
+}
+
+}  // namespace wetcd::io

@@ -1,0 +1,310 @@
+#include "wetcd/io/state_file.hpp"
+
+#include <filesystem>
+#include <optional>
+#include <stdexcept>
+
+#include "wetcd/core/errors.hpp"
+#include "wetcd/io/hdf5_handle.hpp"
+
+#ifndef WETCD_VERSION
+#error "WETCD_VERSION must be defined by the build (CMakeLists.txt)"
+#endif
+
+namespace wetcd::io {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr std::uint32_t kComplete = 1;
+
+int rank_of(MPI_Comm comm) {
+  int rank = 0;
+  MPI_Comm_rank(comm, &rank);
+  return rank;
+}
+
+void broadcast_string(std::string& s, MPI_Comm comm) {
+  unsigned long long size = s.size();
+  MPI_Bcast(&size, 1, MPI_UNSIGNED_LONG_LONG, 0, comm);
+  s.resize(size);
+  if (size > 0) MPI_Bcast(s.data(), static_cast<int>(size), MPI_CHAR, 0, comm);
+}
+
+std::string size_problem(const char* what, std::size_t got, std::size_t rows, std::size_t columns,
+                         const char* rows_of) {
+  if (got == rows * columns) return "";
+  return std::string(what) + " holds " + std::to_string(got) + " values, expected " +
+         std::to_string(rows * columns) + " (" + std::to_string(rows) + " " + rows_of + " x " +
+         std::to_string(columns) + ")";
+}
+
+// Empty when this rank's record can be written; otherwise what is inconsistent.
+std::string layout_problem(const StateRecord& s, bool film_in_file) {
+  const std::size_t n = s.id.size();
+  const std::size_t k = s.wall_contact_particle.size();
+  const std::size_t w = s.wall_name.size();
+  if (s.contact_ids.size() % 2 != 0) return "contact_ids has an odd number of values";
+  const std::size_t m = s.contact_ids.size() / 2;
+  for (const std::string& p :
+       {size_problem("position", s.position.size(), n, 3, "particles"),
+        size_problem("velocity", s.velocity.size(), n, 3, "particles"),
+        size_problem("angular_velocity", s.angular_velocity.size(), n, 3, "particles"),
+        size_problem("radius", s.radius.size(), n, 1, "particles"),
+        film_in_file ? size_problem("film_volume", s.film_volume.size(), n, 1, "particles")
+                     : std::string(),
+        size_problem("contact_impulse", s.contact_impulse.size(), m, 3, "contacts"),
+        size_problem("wall_contact_wall", s.wall_contact_wall.size(), k, 1, "wall contacts"),
+        size_problem("wall_contact_impulse", s.wall_contact_impulse.size(), k, 3,
+                     "wall contacts"),
+        size_problem("wall_position", s.wall_position.size(), w, 3, "walls"),
+        size_problem("wall_velocity", s.wall_velocity.size(), w, 3, "walls"),
+        size_problem("wall_force", s.wall_force.size(), w, 3, "walls")})
+    if (!p.empty()) return p;
+  return "";
+}
+
+void write_datasets(Hdf5File& file, const StateRecord& s, bool film_in_file) {
+  MPI_Comm comm = file.comm();
+  const RowRange particles = distribute_rows(comm, s.id.size());
+  file.create_group("/particles");
+  file.write_1d<std::uint64_t>("/particles/id", s.id, particles);
+  file.write_2d<double>("/particles/position", s.position, 3, particles);
+  file.write_2d<double>("/particles/velocity", s.velocity, 3, particles);
+  file.write_2d<double>("/particles/angular_velocity", s.angular_velocity, 3, particles);
+  file.write_1d<double>("/particles/radius", s.radius, particles);
+  if (film_in_file) file.write_1d<double>("/particles/film_volume", s.film_volume, particles);
+
+  const RowRange contacts = distribute_rows(comm, s.contact_ids.size() / 2);
+  file.create_group("/contacts");
+  file.write_2d<std::uint64_t>("/contacts/ids", s.contact_ids, 2, contacts);
+  file.write_2d<double>("/contacts/impulse", s.contact_impulse, 3, contacts);
+
+  const RowRange wall_contacts = distribute_rows(comm, s.wall_contact_particle.size());
+  file.create_group("/wall_contacts");
+  file.write_1d<std::uint64_t>("/wall_contacts/particle", s.wall_contact_particle, wall_contacts);
+  file.write_1d<std::uint32_t>("/wall_contacts/wall", s.wall_contact_wall, wall_contacts);
+  file.write_2d<double>("/wall_contacts/impulse", s.wall_contact_impulse, 3, wall_contacts);
+
+  const RowRange walls = distribute_rows(comm, s.wall_name.size());
+  file.create_group("/walls");
+  file.write_strings("/walls/name", s.wall_name, walls);
+  file.write_2d<double>("/walls/position", s.wall_position, 3, walls);
+  file.write_2d<double>("/walls/velocity", s.wall_velocity, 3, walls);
+  file.write_2d<double>("/walls/force", s.wall_force, 3, walls);
+}
+
+void write_root_attributes(Hdf5File& file, const StateRecord& s, const std::string& kind) {
+  // Attributes are collective metadata: every rank must write the same values, so use rank 0's.
+  MPI_Comm comm = file.comm();
+  unsigned long long step = s.step;
+  double time_dt[2] = {s.time, s.dt};
+  int ranks = s.ranks;
+  std::string scene_hash = s.scene_hash, scene_name = s.scene_name;
+  MPI_Bcast(&step, 1, MPI_UNSIGNED_LONG_LONG, 0, comm);
+  MPI_Bcast(time_dt, 2, MPI_DOUBLE, 0, comm);
+  MPI_Bcast(&ranks, 1, MPI_INT, 0, comm);
+  broadcast_string(scene_hash, comm);
+  broadcast_string(scene_name, comm);
+
+  file.write_attribute<std::uint64_t>("/", "step", step);
+  file.write_attribute<double>("/", "time", time_dt[0]);
+  file.write_attribute<double>("/", "dt", time_dt[1]);
+  file.write_string_attribute("/", "version", WETCD_VERSION);
+  file.write_attribute<std::int32_t>("/", "ranks", ranks);
+  file.write_string_attribute("/", "scene_hash", scene_hash);
+  file.write_string_attribute("/", "scene_name", scene_name);
+  file.write_string_attribute("/", "kind", kind);
+}
+
+// Reads the datasets of one file, checking that each has the shape the layout prescribes.
+class StateFileReader {
+ public:
+  StateFileReader(const Hdf5File& file, const std::string& label) : file_(file), label_(label) {}
+
+  [[noreturn]] void fail(const std::string& problem) const {
+    throw InputError(label_ + ": " + problem);
+  }
+
+  // columns == 0: a 1-D dataset. expected_rows: the row count of the group's first dataset.
+  // Returns the row count.
+  std::uint64_t check_shape(const std::string& dataset, std::size_t columns,
+                            std::optional<std::uint64_t> expected_rows) const {
+    if (!file_.exists(dataset)) fail("dataset " + dataset + " is missing");
+    const DatasetShape shape = file_.dataset_shape(dataset);
+    const int dimensions = columns == 0 ? 1 : 2;
+    if (shape.rank != dimensions || (columns > 0 && shape.columns != columns))
+      fail("dataset " + dataset + " has shape " + describe(shape) + ", expected " +
+           (columns == 0 ? "(rows)" : "(rows, " + std::to_string(columns) + ")"));
+    if (expected_rows && shape.rows != *expected_rows)
+      fail("dataset " + dataset + " has " + std::to_string(shape.rows) + " rows, expected " +
+           std::to_string(*expected_rows));
+    return shape.rows;
+  }
+
+  template <Hdf5Number T>
+  std::vector<T> table(const std::string& dataset, std::size_t columns,
+                       std::optional<std::uint64_t> expected_rows,
+                       std::uint64_t* rows_out = nullptr) const {
+    const std::uint64_t rows = check_shape(dataset, columns, expected_rows);
+    if (rows_out) *rows_out = rows;
+    return file_.read<T>(dataset);
+  }
+
+  void require_attribute(const std::string& name) const {
+    if (!file_.has_attribute("/", name)) fail("root attribute " + name + " is missing");
+  }
+
+ private:
+  static std::string describe(const DatasetShape& shape) {
+    return shape.rank == 1 ? "(" + std::to_string(shape.rows) + ")"
+                           : "(" + std::to_string(shape.rows) + ", " +
+                                 std::to_string(shape.columns) + ")";
+  }
+
+  const Hdf5File& file_;
+  std::string label_;
+};
+
+StateRecord read_open_file(const Hdf5File& file, std::string& label) {
+  // The kind names the file in every later message ("checkpoint out/checkpoint_00000100.h5").
+  if (file.has_attribute("/", "kind"))
+    label = file.read_string_attribute("/", "kind") + " " + file.path();
+  StateFileReader reader(file, label);
+  if (!file.has_attribute("/", "complete") ||
+      file.read_attribute<std::uint32_t>("/", "complete") != kComplete)
+    reader.fail(
+        "is incomplete (root attribute complete = 1 is missing: the writer did not finish)");
+  for (const char* name :
+       {"step", "time", "dt", "version", "ranks", "scene_hash", "scene_name", "kind"})
+    reader.require_attribute(name);
+
+  StateRecord s;
+  s.step = file.read_attribute<std::uint64_t>("/", "step");
+  s.time = file.read_attribute<double>("/", "time");
+  s.dt = file.read_attribute<double>("/", "dt");
+  s.ranks = file.read_attribute<std::int32_t>("/", "ranks");
+  s.scene_hash = file.read_string_attribute("/", "scene_hash");
+  s.scene_name = file.read_string_attribute("/", "scene_name");
+
+  std::uint64_t n = 0, m = 0, k = 0, w = 0;
+  s.id = reader.table<std::uint64_t>("/particles/id", 0, std::nullopt, &n);
+  s.position = reader.table<double>("/particles/position", 3, n);
+  s.velocity = reader.table<double>("/particles/velocity", 3, n);
+  s.angular_velocity = reader.table<double>("/particles/angular_velocity", 3, n);
+  s.radius = reader.table<double>("/particles/radius", 0, n);
+  if (file.exists("/particles/film_volume"))
+    s.film_volume = reader.table<double>("/particles/film_volume", 0, n);
+
+  s.contact_ids = reader.table<std::uint64_t>("/contacts/ids", 2, std::nullopt, &m);
+  s.contact_impulse = reader.table<double>("/contacts/impulse", 3, m);
+
+  s.wall_contact_particle =
+      reader.table<std::uint64_t>("/wall_contacts/particle", 0, std::nullopt, &k);
+  s.wall_contact_wall = reader.table<std::uint32_t>("/wall_contacts/wall", 0, k);
+  s.wall_contact_impulse = reader.table<double>("/wall_contacts/impulse", 3, k);
+
+  reader.check_shape("/walls/name", 0, std::nullopt);
+  s.wall_name = file.read_strings("/walls/name");
+  w = s.wall_name.size();
+  s.wall_position = reader.table<double>("/walls/position", 3, w);
+  s.wall_velocity = reader.table<double>("/walls/velocity", 3, w);
+  s.wall_force = reader.table<double>("/walls/force", 3, w);
+
+  for (std::uint32_t wall : s.wall_contact_wall)
+    if (wall >= w)
+      reader.fail("dataset /wall_contacts/wall refers to wall " + std::to_string(wall) +
+                  ", but /walls has " + std::to_string(w) + " rows");
+  return s;
+}
+
+}  // namespace
+
+void write_state_file(const std::string& path, const StateRecord& s, MPI_Comm comm,
+                      bool checkpoint) {
+  const std::string kind = checkpoint ? "checkpoint" : "snapshot";
+  const std::string temporary = path + ".tmp";
+  const int rank = rank_of(comm);
+
+  // Refuse on every rank together, or the others would wait forever in the collective writes.
+  int has_film = s.film_volume.empty() ? 0 : 1;
+  MPI_Allreduce(MPI_IN_PLACE, &has_film, 1, MPI_INT, MPI_MAX, comm);
+  const std::string problem = layout_problem(s, has_film != 0);
+  int all_fine = problem.empty() ? 1 : 0;
+  MPI_Allreduce(MPI_IN_PLACE, &all_fine, 1, MPI_INT, MPI_MIN, comm);
+  if (!all_fine)
+    throw std::invalid_argument(
+        kind + " " + path + ": " +
+        (problem.empty() ? "another rank passed an inconsistent record"
+                         : "rank " + std::to_string(rank) + ": " + problem));
+
+  try {
+    Hdf5File file(temporary, comm, Hdf5File::Mode::CreateTruncate);
+    write_root_attributes(file, s, kind);
+    write_datasets(file, s, has_film != 0);
+    // Last, so that a reader finding it knows every dataset before it was written.
+    file.write_attribute<std::uint32_t>("/", "complete", kComplete);
+    file.close();
+  } catch (const Hdf5Error& e) {
+    if (rank == 0) {
+      std::error_code ignored;
+      fs::remove(temporary, ignored);
+    }
+    throw RuntimeFailure("cannot write " + kind + " " + path + ": " + e.what());
+  }
+
+  // Every rank has closed its view of the file; only now may it appear under its final name.
+  MPI_Barrier(comm);
+  std::string rename_error;
+  if (rank == 0) {
+    std::error_code error;
+    fs::rename(temporary, path, error);
+    if (error)
+      rename_error = "cannot rename " + temporary + " onto " + path + ": " + error.message();
+  }
+  broadcast_string(rename_error, comm);
+  if (!rename_error.empty())
+    throw RuntimeFailure("cannot write " + kind + " " + path + ": " + rename_error);
+}
+
+StateRecord read_state_file(const std::string& path, MPI_Comm comm) {
+  std::string label = "state file " + path;
+
+  // Rank 0 looks at the file first so that the common mistakes get a plain message, and tells
+  // the others so that all ranks fail (or go on) together.
+  enum Verdict : int { kFine, kMissing, kNotRegular, kNotHdf5 };
+  int verdict = kFine;
+  if (rank_of(comm) == 0) {
+    std::error_code error;
+    const fs::file_status status = fs::status(path, error);
+    if (!fs::exists(status)) {
+      verdict = kMissing;
+    } else if (!fs::is_regular_file(status)) {
+      verdict = kNotRegular;
+    } else {
+      H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+      if (H5Fis_hdf5(path.c_str()) <= 0) verdict = kNotHdf5;
+      H5Eclear2(H5E_DEFAULT);
+    }
+  }
+  MPI_Bcast(&verdict, 1, MPI_INT, 0, comm);
+  switch (verdict) {
+    case kMissing: throw InputError(label + ": no such file");
+    case kNotRegular: throw InputError(label + ": is not a regular file");
+    case kNotHdf5: throw InputError(label + ": is not an HDF5 file");
+    default: break;
+  }
+
+  try {
+    Hdf5File file(path, comm, Hdf5File::Mode::ReadOnly);
+    StateRecord s = read_open_file(file, label);
+    file.close();
+    return s;
+  } catch (const Hdf5Error& e) {
+    // e.g. "truncated file: eof = ..." when a copy was cut short
+    throw InputError(label + ": " + e.detail());
+  }
+}
+
+}  // namespace wetcd::io

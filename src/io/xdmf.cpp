@@ -1,0 +1,99 @@
+#include "wetcd/io/xdmf.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "wetcd/core/errors.hpp"
+
+namespace wetcd::io {
+
+namespace {
+
+std::string xml_escaped(const std::string& text) {
+  std::string out;
+  out.reserve(text.size());
+  for (char c : text) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      case '\'': out += "&apos;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+std::string round_trip(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.17g", value);
+  return buffer;
+}
+
+// One heavy-data reference into a snapshot: Dimensions "N" or "N 3".
+std::string data_item(const std::string& file, const char* dataset, std::size_t rows,
+                      int columns, const char* number_type) {
+  std::string dims = std::to_string(rows) + (columns > 1 ? " " + std::to_string(columns) : "");
+  return std::string("<DataItem Dimensions=\"") + dims + "\" NumberType=\"" + number_type +
+         "\" Precision=\"8\" Format=\"HDF\">" + file + ":/particles/" + dataset + "</DataItem>";
+}
+
+std::string attribute(const std::string& file, const char* name, std::size_t rows, int columns,
+                      const char* number_type) {
+  return std::string("        <Attribute Name=\"") + name + "\" AttributeType=\"" +
+         (columns == 3 ? "Vector" : "Scalar") + "\" Center=\"Node\">\n          " +
+         data_item(file, name, rows, columns, number_type) + "\n        </Attribute>\n";
+}
+
+std::string grid(const XdmfEntry& entry) {
+  const std::string file = xml_escaped(entry.h5_file);
+  const std::size_t n = entry.particles;
+  std::string g;
+  g += "      <Grid Name=\"" + file + "\" GridType=\"Uniform\">\n";
+  g += "        <Time Value=\"" + round_trip(entry.time) + "\"/>\n";
+  g += "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"" + std::to_string(n) +
+       "\" NodesPerElement=\"1\"/>\n";
+  g += "        <Geometry GeometryType=\"XYZ\">\n          " +
+       data_item(file, "position", n, 3, "Float") + "\n        </Geometry>\n";
+  g += attribute(file, "radius", n, 1, "Float");
+  g += attribute(file, "velocity", n, 3, "Float");
+  g += attribute(file, "angular_velocity", n, 3, "Float");
+  // Ids are uint64 on disk; XDMF readers know Int 8 better than UInt 8, and ids stay < 2^63.
+  g += attribute(file, "id", n, 1, "Int");
+  g += "      </Grid>\n";
+  return g;
+}
+
+}  // namespace
+
+void write_xdmf_series(const std::string& xdmf_path, const std::vector<XdmfEntry>& entries) {
+  std::string text =
+      "<?xml version=\"1.0\" ?>\n"
+      "<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
+      "<Xdmf Version=\"3.0\" xmlns:xi=\"http://www.w3.org/2001/XInclude\">\n"
+      "  <Domain>\n"
+      "    <Grid Name=\"snapshots\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  for (const XdmfEntry& entry : entries) text += grid(entry);
+  text +=
+      "    </Grid>\n"
+      "  </Domain>\n"
+      "</Xdmf>\n";
+
+  // Through a temporary so that ParaView never opens a half-written index.
+  const std::string temporary = xdmf_path + ".tmp";
+  {
+    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+    out << text;
+    out.close();
+    if (!out) throw RuntimeFailure("cannot write " + temporary);
+  }
+  std::error_code error;
+  std::filesystem::rename(temporary, xdmf_path, error);
+  if (error)
+    throw RuntimeFailure("cannot rename " + temporary + " onto " + xdmf_path + ": " +
+                         error.message());
+}
+
+}  // namespace wetcd::io

@@ -1,0 +1,147 @@
+#include "wetcd/scene/parameter_table.hpp"
+
+#include <algorithm>
+#include <sstream>
+
+namespace wetcd::scene {
+
+namespace {
+using VT = ValueType;
+using B = Bound;
+
+std::vector<Parameter> build_table() {
+  return {
+      {"name", VT::Text, std::nullopt, "-", B::None, true, "Name of the scene; default output directory is out/NAME."},
+      {"domain.min", VT::Vector3, std::nullopt, "length", B::None, true, "Lower corner of the simulation box."},
+      {"domain.max", VT::Vector3, std::nullopt, "length", B::None, true, "Upper corner of the simulation box."},
+      {"domain.periodic", VT::AxisList, "[]", "-", B::None, false,
+       "Periodic axes (minimum image). Each periodic extent must be at least twice the interaction range."},
+      {"gravity", VT::Vector3, "[0, 0, 0]", "length/time^2", B::None, false, "Gravitational acceleration."},
+      {"particles.density", VT::Real, std::nullopt, "mass/length^3", B::Positive, true, "Grain density."},
+      {"particles.list", VT::Rows, std::nullopt, "length, length/time", B::None, false,
+       "Explicit grains, rows [x, y, z, r] or [x, y, z, r, vx, vy, vz]. One of list, file, generate."},
+      {"particles.file", VT::Path, std::nullopt, "-", B::None, false,
+       "Text file with one grain a line (x y z r [vx vy vz]); '#' starts a comment. Relative to the scene file."},
+      {"particles.fixed", VT::Boolean, "false", "-", B::None, false,
+       "Immobilise all grains (no contact solve is run)."},
+      {"particles.generate.count", VT::Integer, std::nullopt, "-", B::AtLeastOne, true, "Number of grains."},
+      {"particles.generate.radius", VT::Real, std::nullopt, "length", B::Positive, true,
+       "Radius at random sequential addition (smallest radius if radius_max is set)."},
+      {"particles.generate.radius_max", VT::Real, std::nullopt, "length", B::Positive, false,
+       "Largest radius of a polydisperse packing: radii uniform in [radius, radius_max]. Default: radius."},
+      {"particles.generate.solid_fraction", VT::Real, std::nullopt, "-", B::UnitInterval, false,
+       "If set, all radii grow by one factor (frictionless Contact Dynamics rearranges the grains) until the "
+       "grains fill this fraction of the region."},
+      {"particles.generate.seed", VT::Integer, "1", "-", B::None, false, "Seed of the random placement."},
+      {"particles.generate.region_min", VT::Vector3, std::nullopt, "length", B::None, false,
+       "Lower corner of the region filled. Default: domain.min."},
+      {"particles.generate.region_max", VT::Vector3, std::nullopt, "length", B::None, false,
+       "Upper corner of the region filled. Default: domain.max."},
+      {"particles.generate.growth_rate", VT::Real, "0.002", "-", B::Positive, false,
+       "Largest relative radius increase per growth step."},
+      {"particles.generate.overlap_tolerance", VT::Real, "1e-5", "-", B::Positive, false,
+       "Growth ends when no overlap exceeds this fraction of the smallest radius."},
+      {"walls[].name", VT::Text, std::nullopt, "-", B::None, true, "Name of the wall (series columns wall.NAME.*)."},
+      {"walls[].point", VT::Vector3, std::nullopt, "length", B::None, true, "A point of the plane."},
+      {"walls[].normal", VT::Vector3, std::nullopt, "-", B::None, true,
+       "Normal pointing towards the grains (normalised on reading). Must be perpendicular to periodic axes."},
+      {"walls[].velocity", VT::Vector3, "[0, 0, 0]", "length/time", B::None, false,
+       "Prescribed velocity (kinematic wall); for a stress wall only its tangential part is prescribed."},
+      {"walls[].stress", VT::Real, std::nullopt, "force/length^2", B::NonNegative, false,
+       "Normal stress held by the wall; makes the wall stress controlled. Its normal must be along an axis."},
+      {"walls[].mass", VT::Real, std::nullopt, "mass", B::Positive, false,
+       "Mass of a stress-controlled wall. Default: the total mass of the grains."},
+      {"walls[].friction", VT::Real, std::nullopt, "-", B::NonNegative, false,
+       "Coulomb friction grain-wall. Default: contact.friction."},
+      {"contact.friction", VT::Real, "0.3", "-", B::NonNegative, false, "Coulomb friction coefficient grain-grain."},
+      {"contact.search_margin", VT::Real, "0.05", "-", B::Positive, false,
+       "Pairs closer than this fraction of the smallest radius (plus twice the distance the fastest grain "
+       "moves in a step) enter the contact solve."},
+      {"solver.tolerance", VT::Real, "1e-5", "-", B::Positive, false,
+       "NLGS stops when sum|delta r| / sum|r| over a sweep falls below this."},
+      {"solver.max_iterations", VT::Integer, "1000", "-", B::AtLeastOne, false, "Hard cap on NLGS sweeps per step."},
+      {"solver.seed", VT::Integer, "12345", "-", B::None, false, "Seed of the block-random sweep order."},
+      {"solver.block_size", VT::Integer, "128", "-", B::AtLeastOne, false,
+       "Contacts per block of the randomised sweep order (blocks are shuffled, contacts within a block keep "
+       "their locality order)."},
+      {"time.dt", VT::Real, std::nullopt, "time", B::Positive, true, "Time step."},
+      {"time.steps", VT::Integer, std::nullopt, "-", B::AtLeastOne, false,
+       "Number of steps from step 0 (one of steps, end)."},
+      {"time.end", VT::Real, std::nullopt, "time", B::Positive, false, "End time; steps = round(end / dt)."},
+      {"output.every", VT::Integer, "100", "-", B::AtLeastOne, false, "Steps between series rows and progress lines."},
+      {"output.snapshot_every", VT::Integer, "0", "-", B::None, false,
+       "Steps between snapshots (0: only the final one)."},
+      {"output.checkpoint_every", VT::Integer, "0", "-", B::None, false,
+       "Steps between checkpoints (0: only the final one and on signals)."},
+      {"liquid.model", VT::Choice, "none", "-", B::None, false, "Liquid model.", {"none", "pendular", "funicular", "pressure"}},
+  };
+}
+}  // namespace
+
+const std::vector<Parameter>& parameter_table() {
+  static const std::vector<Parameter> table = build_table();
+  return table;
+}
+
+const Parameter* find_parameter(const std::string& path) {
+  for (const auto& p : parameter_table())
+    if (p.path == path) return &p;
+  return nullptr;
+}
+
+bool is_section(const std::string& path) {
+  const std::string prefix = path + ".";
+  for (const auto& p : parameter_table())
+    if (p.path.compare(0, prefix.size(), prefix) == 0) return true;
+  return false;
+}
+
+std::string describe(ValueType t) {
+  switch (t) {
+    case VT::Real: return "number";
+    case VT::Integer: return "integer";
+    case VT::Boolean: return "true or false";
+    case VT::Text: return "string";
+    case VT::Choice: return "one of";
+    case VT::Vector3: return "[x, y, z]";
+    case VT::AxisList: return "list of x, y, z";
+    case VT::Rows: return "list of rows of 4 or 7 numbers";
+    case VT::Path: return "file path";
+  }
+  return "?";
+}
+
+std::string describe(Bound b) {
+  switch (b) {
+    case B::None: return "";
+    case B::Positive: return "> 0";
+    case B::NonNegative: return ">= 0";
+    case B::UnitInterval: return "in (0, 1)";
+    case B::AtLeastOne: return ">= 1";
+  }
+  return "";
+}
+
+std::string scene_keys_markdown() {
+  std::ostringstream md;
+  md << "# Scene keys\n\n"
+        "Generated by `wetcd docs` from the parameter table that also validates every scene "
+        "(src/scene/parameter_table.cpp); do not edit by hand.\n\n"
+        "A scene is a YAML file. Unknown keys, wrong types, missing required keys and values outside "
+        "their range are errors (exit code 1). `--set KEY=VALUE` overrides any key by its dotted path "
+        "(`walls.0.stress` for a list item). `walls[]` keys belong to each item of the `walls` list.\n\n"
+        "| key | type | default | unit | range | meaning |\n|---|---|---|---|---|---|\n";
+  for (const auto& p : parameter_table()) {
+    std::string type = describe(p.type);
+    if (p.type == VT::Choice) {
+      type += " ";
+      for (std::size_t k = 0; k < p.choices.size(); ++k) type += (k ? ", " : "") + p.choices[k];
+    }
+    const std::string fallback = p.fallback ? "`" + *p.fallback + "`" : (p.required ? "required" : "-");
+    md << "| `" << p.path << "` | " << type << " | " << fallback << " | " << p.unit << " | "
+       << describe(p.bound) << " | " << p.doc << " |\n";
+  }
+  return md.str();
+}
+
+}  // namespace wetcd::scene

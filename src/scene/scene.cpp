@@ -1,0 +1,464 @@
+#include "wetcd/scene/scene.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "wetcd/core/errors.hpp"
+#include "wetcd/scene/parameter_table.hpp"
+
+namespace wetcd::scene {
+
+namespace {
+
+// Sections that always exist in a resolved scene (so their defaults are filled).
+const char* const kSections[] = {"domain", "particles", "contact", "solver", "time", "output", "liquid"};
+
+struct Context {
+  std::string file;
+  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
+    throw InputError(file + ": key '" + key + "': " + what);
+  }
+};
+
+std::string show(const YAML::Node& n) {
+  if (n.IsScalar()) return "'" + n.Scalar() + "'";
+  YAML::Emitter e;
+  e << YAML::Flow << n;
+  return e.c_str();
+}
+
+bool to_real(const YAML::Node& n, double& out) {
+  if (!n.IsScalar()) return false;
+  try {
+    out = n.as<double>();
+  } catch (const YAML::Exception&) {
+    return false;
+  }
+  return std::isfinite(out);
+}
+
+bool to_integer(const YAML::Node& n, long long& out) {
+  if (!n.IsScalar()) return false;
+  try {
+    out = n.as<long long>();
+  } catch (const YAML::Exception&) {
+    return false;
+  }
+  return true;
+}
+
+void check_bound(const Context& ctx, const Parameter& p, const YAML::Node& n, double v) {
+  bool ok = true;
+  switch (p.bound) {
+    case Bound::None: break;
+    case Bound::Positive: ok = v > 0; break;
+    case Bound::NonNegative: ok = v >= 0; break;
+    case Bound::UnitInterval: ok = v > 0 && v < 1; break;
+    case Bound::AtLeastOne: ok = v >= 1; break;
+  }
+  if (!ok) ctx.fail(p.path, "expected a " + describe(p.type) + " " + describe(p.bound) + ", got " + show(n));
+}
+
+void check_value(const Context& ctx, const std::string& key, const Parameter& p, const YAML::Node& n) {
+  const std::string expected = "expected " + describe(p.type);
+  double v = 0;
+  long long k = 0;
+  switch (p.type) {
+    case ValueType::Real:
+      if (!to_real(n, v)) ctx.fail(key, "expected a number, got " + show(n));
+      check_bound(ctx, p, n, v);
+      break;
+    case ValueType::Integer:
+      if (!to_integer(n, k) || k < 0) ctx.fail(key, "expected a whole number >= 0, got " + show(n));
+      check_bound(ctx, p, n, double(k));
+      break;
+    case ValueType::Boolean:
+      try {
+        (void)n.as<bool>();
+      } catch (const YAML::Exception&) {
+        ctx.fail(key, "expected true or false, got " + show(n));
+      }
+      break;
+    case ValueType::Text:
+    case ValueType::Path:
+      if (!n.IsScalar() || n.Scalar().empty()) ctx.fail(key, "expected a non-empty string, got " + show(n));
+      break;
+    case ValueType::Choice: {
+      bool found = false;
+      std::string list;
+      for (const auto& c : p.choices) {
+        found = found || (n.IsScalar() && n.Scalar() == c);
+        list += (list.empty() ? "" : ", ") + c;
+      }
+      if (!found) ctx.fail(key, "expected one of " + list + ", got " + show(n));
+      break;
+    }
+    case ValueType::Vector3:
+      if (!n.IsSequence() || n.size() != 3) ctx.fail(key, "expected [x, y, z], got " + show(n));
+      for (const auto& c : n)
+        if (!to_real(c, v)) ctx.fail(key, "expected [x, y, z] of numbers, got " + show(n));
+      break;
+    case ValueType::AxisList: {
+      if (!n.IsSequence()) ctx.fail(key, "expected a list of axes among x, y, z, got " + show(n));
+      std::string seen;
+      for (const auto& c : n) {
+        if (!c.IsScalar() || (c.Scalar() != "x" && c.Scalar() != "y" && c.Scalar() != "z") ||
+            seen.find(c.Scalar()) != std::string::npos)
+          ctx.fail(key, "expected a list of distinct axes among x, y, z, got " + show(n));
+        seen += c.Scalar();
+      }
+      break;
+    }
+    case ValueType::Rows: {
+      if (!n.IsSequence()) ctx.fail(key, "expected a list of rows [x, y, z, r] or [x, y, z, r, vx, vy, vz]");
+      std::size_t row = 0;
+      for (const auto& r : n) {
+        bool ok = r.IsSequence() && (r.size() == 4 || r.size() == 7);
+        if (ok)
+          for (const auto& c : r) ok = ok && to_real(c, v);
+        if (!ok)
+          ctx.fail(key, "row " + std::to_string(row) + ": expected 4 or 7 numbers, got " + show(r));
+        ++row;
+      }
+      break;
+    }
+  }
+}
+
+// Checks every key present in `node` against the table, recursively.
+void validate_keys(const Context& ctx, const YAML::Node& node, const std::string& table_path,
+                   const std::string& shown_path) {
+  if (!node.IsMap()) {
+    ctx.fail(shown_path, "expected a map of keys, got " + show(node));
+  }
+  for (const auto& kv : node) {
+    const std::string key = kv.first.as<std::string>();
+    const std::string tpath = table_path.empty() ? key : table_path + "." + key;
+    const std::string spath = shown_path.empty() ? key : shown_path + "." + key;
+    if (const Parameter* p = find_parameter(tpath)) {
+      check_value(ctx, spath, *p, kv.second);
+    } else if (tpath == "walls") {
+      if (!kv.second.IsSequence()) ctx.fail(spath, "expected a list of walls, got " + show(kv.second));
+      for (std::size_t k = 0; k < kv.second.size(); ++k)
+        validate_keys(ctx, kv.second[k], "walls[]", "walls." + std::to_string(k));
+    } else if (is_section(tpath)) {
+      validate_keys(ctx, kv.second, tpath, spath);
+    } else {
+      ctx.fail(spath, "unknown key (see docs/SCENES.md for the keys of a scene)");
+    }
+  }
+}
+
+// Fills defaults and reports missing required keys for the parameters directly below
+// `table_prefix` (e.g. "solver." or "walls[].") in `section`.
+void fill_section(const Context& ctx, YAML::Node section, const std::string& table_prefix,
+                  const std::string& shown_prefix) {
+  for (const auto& p : parameter_table()) {
+    if (p.path.compare(0, table_prefix.size(), table_prefix) != 0) continue;
+    const std::string rest = p.path.substr(table_prefix.size());
+    if (rest.find('.') != std::string::npos) continue;  // belongs to a subsection
+    if (section[rest]) continue;
+    if (p.required) ctx.fail(shown_prefix + rest, "missing (required)");
+    if (p.fallback) section[rest] = YAML::Load(*p.fallback);
+  }
+}
+
+void apply_override(const Context& ctx, YAML::Node root, const std::string& assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw InputError("--set '" + assignment + "': expected KEY=VALUE");
+  const std::string key = assignment.substr(0, eq);
+  YAML::Node value;
+  try {
+    value = YAML::Load(assignment.substr(eq + 1));
+  } catch (const YAML::Exception& e) {
+    throw InputError("--set '" + assignment + "': value is not valid YAML: " + e.msg);
+  }
+  std::vector<std::string> parts;
+  std::stringstream ss(key);
+  for (std::string part; std::getline(ss, part, '.');) parts.push_back(part);
+  // Walk with references into the tree: yaml-cpp nodes are handles, so assignment through
+  // a copy modifies the document.
+  std::vector<YAML::Node> chain{root};
+  for (std::size_t k = 0; k + 1 < parts.size(); ++k) {
+    YAML::Node cur = chain.back();
+    if (cur.IsSequence()) {
+      std::size_t idx = 0;
+      try {
+        idx = std::stoul(parts[k]);
+      } catch (...) {
+        throw InputError("--set '" + assignment + "': '" + parts[k] + "' is not a list index");
+      }
+      if (idx >= cur.size()) throw InputError("--set '" + assignment + "': list index " + parts[k] + " out of range");
+      chain.push_back(cur[idx]);
+    } else {
+      if (!cur[parts[k]]) cur[parts[k]] = YAML::Node(YAML::NodeType::Map);
+      chain.push_back(cur[parts[k]]);
+    }
+  }
+  YAML::Node last = chain.back();
+  if (last.IsSequence()) {
+    std::size_t idx = 0;
+    try {
+      idx = std::stoul(parts.back());
+    } catch (...) {
+      throw InputError("--set '" + assignment + "': '" + parts.back() + "' is not a list index");
+    }
+    if (idx >= last.size()) throw InputError("--set '" + assignment + "': list index out of range");
+    last[idx] = value;
+  } else {
+    last[parts.back()] = value;
+  }
+  (void)ctx;
+}
+
+Vec3 vec(const YAML::Node& n) { return {n[0].as<double>(), n[1].as<double>(), n[2].as<double>()}; }
+
+void canonical_lines(const YAML::Node& n, const std::string& path, std::vector<std::string>& out) {
+  if (n.IsMap()) {
+    for (const auto& kv : n) canonical_lines(kv.second, path + "." + kv.first.as<std::string>(), out);
+  } else if (n.IsSequence()) {
+    for (std::size_t k = 0; k < n.size(); ++k) canonical_lines(n[k], path + "[" + std::to_string(k) + "]", out);
+  } else if (n.IsScalar()) {
+    // Numbers compare by value (1e-3 and 0.001 are the same scene).
+    double v = 0;
+    std::ostringstream s;
+    if (to_real(n, v)) {
+      s.precision(17);
+      s << v;
+    } else {
+      s << n.Scalar();
+    }
+    out.push_back(path + "=" + s.str());
+  }
+}
+
+std::string physics_fingerprint(const YAML::Node& resolved) {
+  std::vector<std::string> lines;
+  for (const auto& kv : resolved) {
+    const std::string key = kv.first.as<std::string>();
+    if (key == "time" || key == "output" || key == "solver") continue;
+    canonical_lines(kv.second, key, lines);
+  }
+  std::sort(lines.begin(), lines.end());
+  std::uint64_t h = 1469598103934665603ull;  // FNV-1a
+  for (const auto& l : lines)
+    for (unsigned char c : l + "\n") h = (h ^ c) * 1099511628211ull;
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+std::vector<ParticleRow> read_particle_file(const Context& ctx, const std::string& path) {
+  std::ifstream in(path);
+  if (!in) ctx.fail("particles.file", "cannot read file '" + path + "'");
+  std::vector<ParticleRow> rows;
+  std::string line;
+  for (std::size_t lineno = 1; std::getline(in, line); ++lineno) {
+    if (auto hash = line.find('#'); hash != std::string::npos) line.resize(hash);
+    std::istringstream ls(line);
+    std::vector<double> v;
+    std::string tok;
+    while (ls >> tok) {
+      char* end = nullptr;
+      const double d = std::strtod(tok.c_str(), &end);
+      if (*end != '\0' || !std::isfinite(d))
+        ctx.fail("particles.file", path + " line " + std::to_string(lineno) + ": '" + tok + "' is not a number");
+      v.push_back(d);
+    }
+    if (v.empty()) continue;
+    if (v.size() != 4 && v.size() != 7)
+      ctx.fail("particles.file", path + " line " + std::to_string(lineno) + ": expected 4 or 7 numbers, got " +
+                                     std::to_string(v.size()));
+    ParticleRow r{{v[0], v[1], v[2]}, v[3], {}};
+    if (v.size() == 7) r.velocity = {v[4], v[5], v[6]};
+    rows.push_back(r);
+  }
+  if (rows.empty()) ctx.fail("particles.file", "file '" + path + "' holds no particles");
+  return rows;
+}
+
+Scene build(const Context& ctx, YAML::Node root, const std::string& scene_dir) {
+  Scene s;
+  s.file = ctx.file;
+  s.name = root["name"].as<std::string>();
+  const auto& d = root["domain"];
+  s.domain_min = vec(d["min"]);
+  s.domain_max = vec(d["max"]);
+  for (int a = 0; a < 3; ++a)
+    if (!(s.domain_max[a] > s.domain_min[a]))
+      ctx.fail("domain.max", "every component must exceed domain.min");
+  for (const auto& axis : d["periodic"]) s.periodic[axis.Scalar()[0] - 'x'] = true;
+  s.gravity = vec(root["gravity"]);
+
+  const auto& p = root["particles"];
+  s.density = p["density"].as<double>();
+  s.fixed = p["fixed"].as<bool>();
+  const int sources = int(bool(p["list"])) + int(bool(p["file"])) + int(bool(p["generate"]));
+  if (sources != 1) ctx.fail("particles", "expected exactly one of list, file, generate");
+  if (p["list"]) {
+    s.source = Scene::Source::List;
+    for (const auto& r : p["list"]) {
+      ParticleRow row{{r[0].as<double>(), r[1].as<double>(), r[2].as<double>()}, r[3].as<double>(), {}};
+      if (r.size() == 7) row.velocity = {r[4].as<double>(), r[5].as<double>(), r[6].as<double>()};
+      s.rows.push_back(row);
+    }
+    if (s.rows.empty()) ctx.fail("particles.list", "expected at least one particle");
+  } else if (p["file"]) {
+    s.source = Scene::Source::File;
+    std::filesystem::path f = p["file"].as<std::string>();
+    if (f.is_relative()) f = std::filesystem::path(scene_dir) / f;
+    s.rows = read_particle_file(ctx, f.string());
+  } else {
+    s.source = Scene::Source::Generate;
+    auto g = p["generate"];
+    GenerateSpec& gs = s.generate;
+    gs.count = g["count"].as<std::uint64_t>();
+    gs.radius = g["radius"].as<double>();
+    gs.radius_max = g["radius_max"] ? g["radius_max"].as<double>() : gs.radius;
+    if (gs.radius_max < gs.radius) ctx.fail("particles.generate.radius_max", "must be >= particles.generate.radius");
+    if (!g["radius_max"]) g["radius_max"] = gs.radius;
+    gs.solid_fraction = g["solid_fraction"] ? g["solid_fraction"].as<double>() : 0.0;
+    gs.seed = g["seed"].as<std::uint64_t>();
+    if (!g["region_min"]) g["region_min"] = YAML::Clone(d["min"]);
+    if (!g["region_max"]) g["region_max"] = YAML::Clone(d["max"]);
+    gs.region_min = vec(g["region_min"]);
+    gs.region_max = vec(g["region_max"]);
+    for (int a = 0; a < 3; ++a) {
+      if (gs.region_min[a] < s.domain_min[a] || gs.region_max[a] > s.domain_max[a])
+        ctx.fail("particles.generate.region_min", "the region must lie inside the domain");
+      if (!(gs.region_max[a] > gs.region_min[a]))
+        ctx.fail("particles.generate.region_max", "every component must exceed region_min");
+    }
+    gs.growth_rate = g["growth_rate"].as<double>();
+    gs.overlap_tolerance = g["overlap_tolerance"].as<double>();
+  }
+  for (std::size_t k = 0; k < s.rows.size(); ++k) {
+    const auto& r = s.rows[k];
+    const std::string key = s.source == Scene::Source::List ? "particles.list" : "particles.file";
+    if (!(r.radius > 0))
+      ctx.fail(key, "particle " + std::to_string(k) + ": radius must be > 0, got " + std::to_string(r.radius));
+    for (int a = 0; a < 3; ++a)
+      if (r.position[a] < s.domain_min[a] || r.position[a] > s.domain_max[a] ||
+          (s.periodic[a] && r.position[a] == s.domain_max[a]))
+        ctx.fail(key, "particle " + std::to_string(k) + " lies outside the domain");
+  }
+
+  s.friction = root["contact"]["friction"].as<double>();
+  s.search_margin = root["contact"]["search_margin"].as<double>();
+
+  if (root["walls"]) {
+    std::map<std::string, int> names;
+    for (std::size_t k = 0; k < root["walls"].size(); ++k) {
+      auto w = root["walls"][k];
+      const std::string key = "walls." + std::to_string(k);
+      WallSpec ws;
+      ws.name = w["name"].as<std::string>();
+      if (names[ws.name]++) ctx.fail(key + ".name", "wall name '" + ws.name + "' used twice");
+      ws.point = vec(w["point"]);
+      ws.normal = vec(w["normal"]);
+      const double len = norm(ws.normal);
+      if (!(len > 0)) ctx.fail(key + ".normal", "must not be zero");
+      ws.normal = (1.0 / len) * ws.normal;
+      for (int a = 0; a < 3; ++a)
+        if (s.periodic[a] && std::abs(ws.normal[a]) > 1e-12)
+          ctx.fail(key + ".normal", "must be perpendicular to the periodic axes");
+      ws.velocity = vec(w["velocity"]);
+      ws.stress_controlled = bool(w["stress"]);
+      if (ws.stress_controlled) {
+        ws.stress = w["stress"].as<double>();
+        int axis_count = 0;
+        for (int a = 0; a < 3; ++a) axis_count += std::abs(ws.normal[a]) > 1e-12;
+        if (axis_count != 1) ctx.fail(key + ".normal", "a stress-controlled wall needs a normal along x, y or z");
+        ws.mass = w["mass"] ? w["mass"].as<double>() : 0.0;
+      } else if (w["mass"]) {
+        ctx.fail(key + ".mass", "only a stress-controlled wall (with 'stress') has a mass");
+      }
+      if (!w["friction"]) w["friction"] = YAML::Clone(root["contact"]["friction"]);
+      ws.friction = w["friction"].as<double>();
+      s.walls.push_back(ws);
+    }
+  }
+
+  const auto& sv = root["solver"];
+  s.solver.tolerance = sv["tolerance"].as<double>();
+  s.solver.max_iterations = sv["max_iterations"].as<std::uint64_t>();
+  s.solver.seed = sv["seed"].as<std::uint64_t>();
+  s.solver.block_size = sv["block_size"].as<std::uint64_t>();
+
+  auto t = root["time"];
+  s.dt = t["dt"].as<double>();
+  if (bool(t["steps"]) == bool(t["end"])) ctx.fail("time", "expected exactly one of steps, end");
+  if (t["steps"]) {
+    s.steps = t["steps"].as<std::uint64_t>();
+  } else {
+    const double n = std::round(t["end"].as<double>() / s.dt);
+    if (n < 1) ctx.fail("time.end", "must be at least one time step");
+    s.steps = static_cast<std::uint64_t>(n);
+  }
+  const auto& o = root["output"];
+  s.output.every = o["every"].as<std::uint64_t>();
+  s.output.snapshot_every = o["snapshot_every"].as<std::uint64_t>();
+  s.output.checkpoint_every = o["checkpoint_every"].as<std::uint64_t>();
+  s.liquid_model = root["liquid"]["model"].as<std::string>();
+  if (s.liquid_model != "none")
+    ctx.fail("liquid.model", "model '" + s.liquid_model + "' is not available in this version (only 'none')");
+
+  s.resolved = root;
+  s.physics_hash = physics_fingerprint(root);
+  return s;
+}
+
+Scene resolve(const Context& ctx, YAML::Node root, const std::vector<std::string>& overrides,
+              const std::string& scene_dir) {
+  if (!root.IsMap()) throw InputError(ctx.file + ": expected a YAML map of scene keys at the top level");
+  for (const auto& o : overrides) apply_override(ctx, root, o);
+  validate_keys(ctx, root, "", "");
+  fill_section(ctx, root, "", "");
+  for (const char* sec : kSections) {
+    if (!root[sec]) root[sec] = YAML::Node(YAML::NodeType::Map);
+    fill_section(ctx, root[sec], std::string(sec) + ".", std::string(sec) + ".");
+  }
+  if (root["particles"]["generate"])
+    fill_section(ctx, root["particles"]["generate"], "particles.generate.", "particles.generate.");
+  if (root["walls"])
+    for (std::size_t k = 0; k < root["walls"].size(); ++k)
+      fill_section(ctx, root["walls"][k], "walls[].", "walls." + std::to_string(k) + ".");
+  return build(ctx, root, scene_dir);
+}
+
+}  // namespace
+
+Scene parse_scene(const std::string& yaml_text, const std::string& file, const std::vector<std::string>& overrides) {
+  Context ctx{file};
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::ParserException& e) {
+    throw InputError(file + ": broken YAML at line " + std::to_string(e.mark.line + 1) + ", column " +
+                     std::to_string(e.mark.column + 1) + ": " + e.msg);
+  }
+  const auto dir = std::filesystem::path(file).parent_path().string();
+  return resolve(ctx, root, overrides, dir.empty() ? "." : dir);
+}
+
+Scene load_scene(const std::string& file, const std::vector<std::string>& overrides) {
+  std::ifstream in(file);
+  if (!in) throw InputError(file + ": cannot read the scene file");
+  std::stringstream buf;
+  buf << in.rdbuf();
+  return parse_scene(buf.str(), file, overrides);
+}
+
+std::string emit_resolved(const Scene& s) {
+  YAML::Emitter e;
+  e << s.resolved;
+  return std::string(e.c_str()) + "\n";
+}
+
+}  // namespace wetcd::scene

@@ -1,0 +1,19 @@
+file(GLOB UNIT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
+add_executable(unit_tests ${UNIT_SOURCES})
+target_link_libraries(unit_tests PRIVATE wetcd_lib GTest::gtest)
+set_target_properties(unit_tests PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+include(GoogleTest)
+gtest_discover_tests(unit_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60
+                     PROPERTIES LABELS unit)
+
+# Scene-level and postproc tests in Python (pytest), against the built executable.
+set(WETCD_VENV_PYTHON ${PROJECT_SOURCE_DIR}/.venv/bin/python)
+add_test(NAME python_setup COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/setup_venv.sh
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(python_setup PROPERTIES FIXTURES_SETUP venv)
+add_test(NAME postproc COMMAND ${WETCD_VENV_PYTHON} -m pytest -q postproc/tests
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+add_test(NAME scenes COMMAND ${WETCD_VENV_PYTHON} -m pytest -q tests/scenes
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(postproc scenes PROPERTIES FIXTURES_REQUIRED venv
+                     ENVIRONMENT "WETCD_EXE=$<TARGET_FILE:wetcd>;WETCD_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
