@@ -413,23 +413,12 @@ void Simulation::progress_line(double wall_seconds) const {
 int Simulation::run() {
   started_ = std::chrono::steady_clock::now();
   const std::string& dir = options_.output_dir;
-  fs::create_directories(dir);
-  if (rank_ == 0) {
-    const std::string path = (fs::path(dir) / "scene.resolved.yaml").string();
-    {
-      std::ofstream out(path + ".tmp");
-      out << scene::emit_resolved(scene_);
-    }
-    fs::rename(path + ".tmp", path);
-  }
   const std::string series_path = (fs::path(dir) / "series.csv").string();
   std::unique_ptr<io::SeriesWriter> series;
-  if (options_.restart.empty()) {
-    series = std::make_unique<io::SeriesWriter>(series_path, series_columns());
-    series->append(series_row(0.0));
-  } else {
+  if (!options_.restart.empty() && fs::exists(series_path)) {
+    // Continue the series of the interrupted run: rows past the restart step are dropped.
+    // Checked before anything is written, since a wrong header is bad input.
     series = std::make_unique<io::SeriesWriter>(series_path, series_columns(), io::SeriesWriter::RestartFrom{state_.step});
-    // Snapshots the restarted run keeps in its XDMF: those up to the restart step.
     for (const auto& e : fs::directory_iterator(dir)) {
       const std::string name = e.path().filename().string();
       if (name.size() != 16 || name.rfind("snap_", 0) != 0 || e.path().extension() != ".h5") continue;
@@ -440,6 +429,18 @@ int Simulation::run() {
     }
     std::sort(snapshots_.begin(), snapshots_.end(),
               [](const io::XdmfEntry& a, const io::XdmfEntry& b) { return a.h5_file < b.h5_file; });
+  } else {
+    fs::create_directories(dir);
+    series = std::make_unique<io::SeriesWriter>(series_path, series_columns());
+    series->append(series_row(0.0));
+  }
+  if (rank_ == 0) {
+    const std::string path = (fs::path(dir) / "scene.resolved.yaml").string();
+    {
+      std::ofstream out(path + ".tmp");
+      out << scene::emit_resolved(scene_);
+    }
+    fs::rename(path + ".tmp", path);
   }
   g_stop_signal = 0;
   std::signal(SIGTERM, on_stop_signal);

@@ -51,9 +51,10 @@ void write_profile_json(const std::string& path, int ranks, std::uint64_t steps,
                      ",\n  \"steps\": " + std::to_string(steps) +
                      ",\n  \"contact_updates\": " + std::to_string(contact_updates) +
                      ",\n  \"stages\": {";
-  for (std::size_t i = 0; i < stages.size(); ++i)
-    text += std::string(i ? "," : "") + "\n    " + json_string(stages[i].first) + ": " +
-            json_number(stages[i].second);
+  for (std::size_t i = 0; i < stages.size(); ++i) {
+    if (i > 0) text += ',';
+    text += "\n    " + json_string(stages[i].first) + ": " + json_number(stages[i].second);
+  }
   text += stages.empty() ? "}\n}\n" : "\n  }\n}\n";
 
   const std::string temporary = path + ".tmp";

@@ -26,7 +26,10 @@ std::string csv_cell(const std::string& name) {
 
 std::string header_line(const std::vector<std::string>& columns) {
   std::string line;
-  for (std::size_t i = 0; i < columns.size(); ++i) line += (i ? "," : "") + csv_cell(columns[i]);
+  for (std::size_t i = 0; i < columns.size(); ++i) {
+    if (i > 0) line += ',';
+    line += csv_cell(columns[i]);
+  }
   return line;
 }
 
@@ -150,7 +153,10 @@ void SeriesWriter::append(const std::vector<double>& values) {
     throw std::invalid_argument("series " + path_ + ": " + std::to_string(values.size()) +
                                 " values for " + std::to_string(columns_.size()) + " columns");
   std::string line;
-  for (std::size_t i = 0; i < values.size(); ++i) line += (i ? "," : "") + format_value(values[i]);
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    if (i > 0) line += ',';
+    line += format_value(values[i]);
+  }
   write_line(line);
 }
 

@@ -136,7 +136,8 @@ class StateFileReader {
     const int dimensions = columns == 0 ? 1 : 2;
     if (shape.rank != dimensions || (columns > 0 && shape.columns != columns))
       fail("dataset " + dataset + " has shape " + describe(shape) + ", expected " +
-           (columns == 0 ? "(rows)" : "(rows, " + std::to_string(columns) + ")"));
+           (columns == 0 ? std::string("(rows)")
+                         : std::string("(rows, ").append(std::to_string(columns)) + ")"));
     if (expected_rows && shape.rows != *expected_rows)
       fail("dataset " + dataset + " has " + std::to_string(shape.rows) + " rows, expected " +
            std::to_string(*expected_rows));
@@ -158,9 +159,10 @@ class StateFileReader {
 
  private:
   static std::string describe(const DatasetShape& shape) {
-    return shape.rank == 1 ? "(" + std::to_string(shape.rows) + ")"
-                           : "(" + std::to_string(shape.rows) + ", " +
-                                 std::to_string(shape.columns) + ")";
+    std::string text = "(";
+    text += std::to_string(shape.rows);
+    if (shape.rank == 2) text.append(", ").append(std::to_string(shape.columns));
+    return text + ")";
   }
 
   const Hdf5File& file_;

@@ -35,7 +35,8 @@ std::string round_trip(double value) {
 // One heavy-data reference into a snapshot: Dimensions "N" or "N 3".
 std::string data_item(const std::string& file, const char* dataset, std::size_t rows,
                       int columns, const char* number_type) {
-  std::string dims = std::to_string(rows) + (columns > 1 ? " " + std::to_string(columns) : "");
+  std::string dims = std::to_string(rows);
+  if (columns > 1) dims.append(" ").append(std::to_string(columns));
   return std::string("<DataItem Dimensions=\"") + dims + "\" NumberType=\"" + number_type +
          "\" Precision=\"8\" Format=\"HDF\">" + file + ":/particles/" + dataset + "</DataItem>";
 }

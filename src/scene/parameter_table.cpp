@@ -58,7 +58,7 @@ std::vector<Parameter> build_table() {
        "Pairs closer than this fraction of the smallest radius (plus twice the distance the fastest grain "
        "moves in a step) enter the contact solve."},
       {"solver.tolerance", VT::Real, "1e-5", "-", B::Positive, false,
-       "NLGS stops when sum|delta r| / sum|r| over a sweep falls below this."},
+       "NLGS stops when the relative impulse change of a sweep (sum of the increments over sum of the impulses, L1) falls below this."},
       {"solver.max_iterations", VT::Integer, "1000", "-", B::AtLeastOne, false, "Hard cap on NLGS sweeps per step."},
       {"solver.seed", VT::Integer, "12345", "-", B::None, false, "Seed of the block-random sweep order."},
       {"solver.block_size", VT::Integer, "128", "-", B::AtLeastOne, false,
@@ -138,8 +138,10 @@ std::string scene_keys_markdown() {
       for (std::size_t k = 0; k < p.choices.size(); ++k) type += (k ? ", " : "") + p.choices[k];
     }
     const std::string fallback = p.fallback ? "`" + *p.fallback + "`" : (p.required ? "required" : "-");
+    std::string doc = p.doc;  // a pipe would end the table cell
+    for (std::size_t at = doc.find('|'); at != std::string::npos; at = doc.find('|', at + 2)) doc.replace(at, 1, "\\|");
     md << "| `" << p.path << "` | " << type << " | " << fallback << " | " << p.unit << " | "
-       << describe(p.bound) << " | " << p.doc << " |\n";
+       << describe(p.bound) << " | " << doc << " |\n";
   }
   return md.str();
 }

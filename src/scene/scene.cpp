@@ -32,8 +32,11 @@ std::string show(const YAML::Node& n) {
   return e.c_str();
 }
 
+// A quoted scalar ("0.01") is a string in YAML, never a number or a boolean.
+bool is_quoted(const YAML::Node& n) { return n.Tag() == "!"; }
+
 bool to_real(const YAML::Node& n, double& out) {
-  if (!n.IsScalar()) return false;
+  if (!n.IsScalar() || is_quoted(n)) return false;
   try {
     out = n.as<double>();
   } catch (const YAML::Exception&) {
@@ -43,7 +46,7 @@ bool to_real(const YAML::Node& n, double& out) {
 }
 
 bool to_integer(const YAML::Node& n, long long& out) {
-  if (!n.IsScalar()) return false;
+  if (!n.IsScalar() || is_quoted(n)) return false;
   try {
     out = n.as<long long>();
   } catch (const YAML::Exception&) {
@@ -52,7 +55,7 @@ bool to_integer(const YAML::Node& n, long long& out) {
   return true;
 }
 
-void check_bound(const Context& ctx, const Parameter& p, const YAML::Node& n, double v) {
+void check_bound(const Context& ctx, const std::string& key, const Parameter& p, const YAML::Node& n, double v) {
   bool ok = true;
   switch (p.bound) {
     case Bound::None: break;
@@ -61,7 +64,7 @@ void check_bound(const Context& ctx, const Parameter& p, const YAML::Node& n, do
     case Bound::UnitInterval: ok = v > 0 && v < 1; break;
     case Bound::AtLeastOne: ok = v >= 1; break;
   }
-  if (!ok) ctx.fail(p.path, "expected a " + describe(p.type) + " " + describe(p.bound) + ", got " + show(n));
+  if (!ok) ctx.fail(key, "expected a " + describe(p.type) + " " + describe(p.bound) + ", got " + show(n));
 }
 
 void check_value(const Context& ctx, const std::string& key, const Parameter& p, const YAML::Node& n) {
@@ -71,14 +74,15 @@ void check_value(const Context& ctx, const std::string& key, const Parameter& p,
   switch (p.type) {
     case ValueType::Real:
       if (!to_real(n, v)) ctx.fail(key, "expected a number, got " + show(n));
-      check_bound(ctx, p, n, v);
+      check_bound(ctx, key, p, n, v);
       break;
     case ValueType::Integer:
       if (!to_integer(n, k) || k < 0) ctx.fail(key, "expected a whole number >= 0, got " + show(n));
-      check_bound(ctx, p, n, double(k));
+      check_bound(ctx, key, p, n, double(k));
       break;
     case ValueType::Boolean:
       try {
+        if (is_quoted(n)) throw YAML::Exception(YAML::Mark::null_mark(), "quoted");
         (void)n.as<bool>();
       } catch (const YAML::Exception&) {
         ctx.fail(key, "expected true or false, got " + show(n));
@@ -136,10 +140,13 @@ void validate_keys(const Context& ctx, const YAML::Node& node, const std::string
   if (!node.IsMap()) {
     ctx.fail(shown_path, "expected a map of keys, got " + show(node));
   }
+  std::vector<std::string> seen;
   for (const auto& kv : node) {
     const std::string key = kv.first.as<std::string>();
     const std::string tpath = table_path.empty() ? key : table_path + "." + key;
     const std::string spath = shown_path.empty() ? key : shown_path + "." + key;
+    if (std::find(seen.begin(), seen.end(), key) != seen.end()) ctx.fail(spath, "given twice");
+    seen.push_back(key);
     if (const Parameter* p = find_parameter(tpath)) {
       check_value(ctx, spath, *p, kv.second);
     } else if (tpath == "walls") {
@@ -168,53 +175,56 @@ void fill_section(const Context& ctx, YAML::Node section, const std::string& tab
   }
 }
 
+std::size_t list_index(const std::string& where, const std::string& part, std::size_t size) {
+  const bool digits = !part.empty() && part.find_first_not_of("0123456789") == std::string::npos;
+  if (!digits) throw InputError(where + "'" + part + "' is not a list index");
+  const std::size_t idx = std::stoul(part);
+  if (idx >= size) throw InputError(where + "list index " + part + " is out of range (the list has " +
+                                    std::to_string(size) + " items)");
+  return idx;
+}
+
 void apply_override(const Context& ctx, YAML::Node root, const std::string& assignment) {
+  const std::string where = ctx.file + ": --set '" + assignment + "': ";
   const auto eq = assignment.find('=');
-  if (eq == std::string::npos || eq == 0)
-    throw InputError("--set '" + assignment + "': expected KEY=VALUE");
+  if (eq == std::string::npos || eq == 0) throw InputError(where + "expected KEY=VALUE");
   const std::string key = assignment.substr(0, eq);
   YAML::Node value;
   try {
     value = YAML::Load(assignment.substr(eq + 1));
   } catch (const YAML::Exception& e) {
-    throw InputError("--set '" + assignment + "': value is not valid YAML: " + e.msg);
+    throw InputError(where + "the value is not valid YAML: " + e.msg);
   }
   std::vector<std::string> parts;
   std::stringstream ss(key);
-  for (std::string part; std::getline(ss, part, '.');) parts.push_back(part);
-  // Walk with references into the tree: yaml-cpp nodes are handles, so assignment through
-  // a copy modifies the document.
-  std::vector<YAML::Node> chain{root};
-  for (std::size_t k = 0; k + 1 < parts.size(); ++k) {
-    YAML::Node cur = chain.back();
+  for (std::string part; std::getline(ss, part, '.');) {
+    if (part.empty()) throw InputError(where + "empty part in the key");
+    parts.push_back(part);
+  }
+  // yaml-cpp nodes are handles: assigning through a copy modifies the document.
+  YAML::Node cur = root;
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    const bool last = k + 1 == parts.size();
     if (cur.IsSequence()) {
-      std::size_t idx = 0;
-      try {
-        idx = std::stoul(parts[k]);
-      } catch (...) {
-        throw InputError("--set '" + assignment + "': '" + parts[k] + "' is not a list index");
+      const std::size_t idx = list_index(where, parts[k], cur.size());
+      if (last) {
+        cur[idx] = value;
+      } else {
+        YAML::Node next = cur[idx];
+        cur.reset(next);
       }
-      if (idx >= cur.size()) throw InputError("--set '" + assignment + "': list index " + parts[k] + " out of range");
-      chain.push_back(cur[idx]);
+    } else if (cur.IsMap() || cur.IsNull()) {
+      if (last) {
+        cur[parts[k]] = value;
+      } else {
+        if (!cur[parts[k]]) cur[parts[k]] = YAML::Node(YAML::NodeType::Map);
+        YAML::Node next = cur[parts[k]];
+        cur.reset(next);
+      }
     } else {
-      if (!cur[parts[k]]) cur[parts[k]] = YAML::Node(YAML::NodeType::Map);
-      chain.push_back(cur[parts[k]]);
+      throw InputError(where + "'" + parts[k - 1] + "' holds a value, not keys");
     }
   }
-  YAML::Node last = chain.back();
-  if (last.IsSequence()) {
-    std::size_t idx = 0;
-    try {
-      idx = std::stoul(parts.back());
-    } catch (...) {
-      throw InputError("--set '" + assignment + "': '" + parts.back() + "' is not a list index");
-    }
-    if (idx >= last.size()) throw InputError("--set '" + assignment + "': list index out of range");
-    last[idx] = value;
-  } else {
-    last[parts.back()] = value;
-  }
-  (void)ctx;
 }
 
 Vec3 vec(const YAML::Node& n) { return {n[0].as<double>(), n[1].as<double>(), n[2].as<double>()}; }
@@ -322,7 +332,7 @@ Scene build(const Context& ctx, YAML::Node root, const std::string& scene_dir) {
     gs.radius = g["radius"].as<double>();
     gs.radius_max = g["radius_max"] ? g["radius_max"].as<double>() : gs.radius;
     if (gs.radius_max < gs.radius) ctx.fail("particles.generate.radius_max", "must be >= particles.generate.radius");
-    if (!g["radius_max"]) g["radius_max"] = gs.radius;
+    if (!g["radius_max"]) g["radius_max"] = YAML::Clone(g["radius"]);
     gs.solid_fraction = g["solid_fraction"] ? g["solid_fraction"].as<double>() : 0.0;
     gs.seed = g["seed"].as<std::uint64_t>();
     if (!g["region_min"]) g["region_min"] = YAML::Clone(d["min"]);
@@ -344,8 +354,8 @@ Scene build(const Context& ctx, YAML::Node root, const std::string& scene_dir) {
     if (!(r.radius > 0))
       ctx.fail(key, "particle " + std::to_string(k) + ": radius must be > 0, got " + std::to_string(r.radius));
     for (int a = 0; a < 3; ++a)
-      if (r.position[a] < s.domain_min[a] || r.position[a] > s.domain_max[a] ||
-          (s.periodic[a] && r.position[a] == s.domain_max[a]))
+      if (s.periodic[a] ? (r.position[a] < s.domain_min[a] || r.position[a] >= s.domain_max[a])
+                        : (r.position[a] - r.radius < s.domain_min[a] || r.position[a] + r.radius > s.domain_max[a]))
         ctx.fail(key, "particle " + std::to_string(k) + " lies outside the domain");
   }
 

@@ -1,0 +1,490 @@
+"""Malformed input must fail cleanly: exit code 1, a message on stderr that names the file and the
+offending key, and no output directory (nothing half-written).
+
+Every case starts from BASE_SCENE (a box with a floor wall and two explicit grains), changes one
+thing, writes the result into tmp_path as its own scene file and runs
+`wetcd run SCENE --output tmp_path/out_CASE`. Positive controls show that the base scene (and its
+file and generate variants) do run, so the bad-input tests cannot pass by everything exiting 1.
+"""
+import copy
+import json
+import os
+import re
+import shutil
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, Optional
+
+import pytest
+
+REPO_ROOT = Path(__file__).resolve().parents[2]
+
+BASE_SCENE = {
+    "name": "base",
+    "domain": {"min": [0, 0, 0], "max": [4, 4, 4]},
+    "gravity": [0, 0, -1],
+    "particles": {"density": 1.0, "list": [[1, 1, 1, 0.5], [2.5, 1, 1, 0.5]]},
+    "walls": [{"name": "floor", "point": [0, 0, 0], "normal": [0, 0, 1]}],
+    "time": {"dt": 0.01, "steps": 5},
+}
+
+# --------------------------------------------------------------------------------------------
+# A small YAML writer (no PyYAML in the venv): maps in block style, lists and list items in flow
+# style, strings double-quoted (JSON strings are valid YAML).
+
+
+def _flow(v) -> str:
+    if isinstance(v, dict):
+        return "{" + ", ".join(f"{k}: {_flow(x)}" for k, x in v.items()) + "}"
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_flow(x) for x in v) + "]"
+    if v is None:
+        return "null"
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, str):
+        return json.dumps(v)
+    return repr(v)
+
+
+def to_yaml(d: dict, indent: int = 0) -> str:
+    pad = " " * indent
+    lines = []
+    for k, v in d.items():
+        if isinstance(v, dict) and v:
+            lines.append(f"{pad}{k}:")
+            lines.append(to_yaml(v, indent + 2).rstrip("\n"))
+        elif isinstance(v, list) and v and all(isinstance(x, dict) for x in v):
+            lines.append(f"{pad}{k}:")
+            lines.extend(f"{pad}  - {_flow(x)}" for x in v)
+        else:
+            lines.append(f"{pad}{k}: {_flow(v)}")
+    return "\n".join(lines) + "\n"
+
+
+def base_scene() -> dict:
+    return copy.deepcopy(BASE_SCENE)
+
+
+def write_scene(path: Path, scene: dict) -> Path:
+    path.write_text(to_yaml(scene))
+    return path
+
+
+# --------------------------------------------------------------------------------------------
+# The malformed cases.
+
+
+@dataclass
+class Case:
+    id: str
+    mutate: Optional[Callable] = None  # mutate(scene, tmp_path); return a str to use as raw file text
+    args: list = field(default_factory=list)  # extra command-line arguments
+    expect: list = field(default_factory=list)  # substrings stderr must hold (the key, quoted)
+    names_scene: bool = True  # stderr must name the scene file path
+    write_file: bool = True  # False: the scene file does not exist
+
+
+def _set(path: str, value):
+    """Mutation that sets the dotted key path (list indices as numbers) to value."""
+
+    def mutate(scene, _tmp):
+        parts = path.split(".")
+        node = scene
+        for p in parts[:-1]:
+            node = node[int(p)] if isinstance(node, list) else node.setdefault(p, {})
+        if isinstance(node, list):
+            node[int(parts[-1])] = value
+        else:
+            node[parts[-1]] = value
+
+    return mutate
+
+
+def _drop(path: str):
+    def mutate(scene, _tmp):
+        parts = path.split(".")
+        node = scene
+        for p in parts[:-1]:
+            node = node[int(p)] if isinstance(node, list) else node[p]
+        del node[parts[-1]]
+
+    return mutate
+
+
+def _particle_file(rows_text: str, name: str = "grains.txt"):
+    """Mutation: grains from a text file written next to the scene (relative path)."""
+
+    def mutate(scene, tmp):
+        (tmp / name).write_text(rows_text)
+        del scene["particles"]["list"]
+        scene["particles"]["file"] = name
+
+    return mutate
+
+
+def _steps_and_end(scene, _tmp):
+    scene["time"]["end"] = 0.05
+
+
+def _no_source(scene, _tmp):
+    del scene["particles"]["list"]
+
+
+def _list_and_generate(scene, _tmp):
+    scene["particles"]["generate"] = {"count": 4, "radius": 0.3}
+
+
+def _duplicate_wall(scene, _tmp):
+    scene["walls"].append({"name": "floor", "point": [0, 0, 4], "normal": [0, 0, -1]})
+
+
+def _wall_along_periodic(scene, _tmp):
+    scene["domain"]["periodic"] = ["z"]
+
+
+def _behind_wall(scene, _tmp):
+    # The floor moves up to z = 3.5: both grains (centres at z = 1) lie behind it.
+    scene["walls"][0]["point"] = [0, 0, 3.5]
+
+
+def _broken_yaml(scene, _tmp):
+    return to_yaml(scene) + "solver: {tolerance: 1e-5\n  max_iterations: [\n"
+
+
+def _duplicate_yaml_key(scene, _tmp):
+    # time.dt given twice: one of them would be silently ignored.
+    return to_yaml(scene).replace("  dt: 0.01\n", "  dt: 0.01\n  dt: 0.02\n")
+
+
+def _empty_scene(scene, _tmp):
+    return ""
+
+
+def _oblique_stress_wall(scene, _tmp):
+    scene["walls"][0].update(normal=[0, 1, 1], stress=1.0)
+
+
+CASES = [
+    # unknown keys
+    Case("unknown_key_top_level", _set("colour", "red"), expect=["'colour'", "unknown key"]),
+    Case("unknown_key_nested", _set("solver.tolerence", 1e-6), expect=["'solver.tolerence'", "unknown key"]),
+    Case("unknown_key_in_wall", _set("walls.0.colour", "red"), expect=["'walls.0.colour'", "unknown key"]),
+    # wrong types
+    Case("string_for_number", _set("solver.tolerance", "tight"), expect=["'solver.tolerance'", "number"]),
+    Case("scalar_for_vector", _set("gravity", -9.81), expect=["'gravity'", "[x, y, z]"]),
+    Case("vector_of_two", _set("domain.max", [4, 4]), expect=["'domain.max'", "[x, y, z]"]),
+    Case("float_for_integer", _set("time.steps", 2.5), expect=["'time.steps'", "whole number"]),
+    Case("string_for_bool", _set("particles.fixed", "maybe"), expect=["'particles.fixed'", "true or false"]),
+    Case("nan_for_number", lambda s, t: to_yaml(s) + "solver:\n  tolerance: .nan\n",
+         expect=["'solver.tolerance'", "number"]),
+    Case("map_for_section", _set("solver", 5), expect=["'solver'", "map"]),
+    Case("walls_not_a_list", _set("walls", {"name": "floor"}), expect=["'walls'", "list"]),
+    Case("list_row_of_five", _set("particles.list", [[1, 1, 1, 0.5, 0]]), expect=["'particles.list'", "row 0"]),
+    # missing required keys
+    Case("missing_density", _drop("particles.density"), expect=["'particles.density'", "missing"]),
+    Case("missing_dt", _drop("time.dt"), expect=["'time.dt'", "missing"]),
+    Case("missing_domain_min", _drop("domain.min"), expect=["'domain.min'", "missing"]),
+    Case("missing_name", _drop("name"), expect=["'name'", "missing"]),
+    Case("missing_wall_normal", _drop("walls.0.normal"), expect=["'walls.0.normal'", "missing"]),
+    # non-physical values
+    Case("negative_radius_list", _set("particles.list", [[1, 1, 1, 0.5], [2.5, 1, 1, -0.5]]),
+         expect=["'particles.list'", "radius"]),
+    Case("negative_radius_file", _particle_file("1 1 1 0.5\n2.5 1 1 -0.5\n"),
+         expect=["'particles.file'", "radius"]),
+    Case("negative_radius_generate", lambda s, t: (s["particles"].pop("list"),
+                                                   s["particles"].update(generate={"count": 4, "radius": -0.3})),
+         expect=["'particles.generate.radius'", "> 0"]),
+    Case("negative_friction", _set("contact.friction", -0.1), expect=["'contact.friction'", ">= 0"]),
+    Case("negative_wall_friction", _set("walls.0.friction", -0.1), expect=["'walls.0.friction'", ">= 0"]),
+    Case("negative_wall_stress", _set("walls.0.stress", -1.0), expect=["'walls.0.stress'", ">= 0"]),
+    Case("negative_density", _set("particles.density", -1.0), expect=["'particles.density'", "> 0"]),
+    Case("negative_dt", _set("time.dt", -0.01), expect=["'time.dt'", "> 0"]),
+    Case("zero_dt", _set("time.dt", 0), expect=["'time.dt'", "> 0"]),
+    Case("zero_steps", _set("time.steps", 0), expect=["'time.steps'", ">= 1"]),
+    Case("zero_output_every", _set("output.every", 0), expect=["'output.every'", ">= 1"]),
+    Case("solid_fraction_above_one", lambda s, t: (s["particles"].pop("list"), s["particles"].update(
+        generate={"count": 4, "radius": 0.3, "solid_fraction": 1.5})),
+         expect=["'particles.generate.solid_fraction'"]),
+    Case("domain_max_below_min", _set("domain.max", [4, 4, -1]), expect=["'domain.max'"]),
+    Case("unknown_periodic_axis", _set("domain.periodic", ["w"]), expect=["'domain.periodic'"]),
+    Case("overlapping_particles", _set("particles.list", [[1, 1, 1, 0.5], [1.6, 1, 1, 0.5]]),
+         expect=["'particles.list'", "overlap"]),
+    Case("overlapping_particles_file", _particle_file("1 1 1 0.5\n1.6 1 1 0.5\n"),
+         expect=["'particles.file'", "overlap"]),
+    Case("particle_outside_domain", _set("particles.list", [[1, 1, 1, 0.5], [5, 1, 1, 0.5]]),
+         expect=["'particles.list'", "outside"]),
+    Case("particle_file_missing", lambda s, t: (s["particles"].pop("list"),
+                                                s["particles"].update(file="no_such_grains.txt")),
+         expect=["'particles.file'", "no_such_grains.txt"]),
+    Case("particle_file_not_numbers", _particle_file("1 1 1 0.5\n2.5 1 one 0.5\n"),
+         expect=["'particles.file'", "line 2"]),
+    # files
+    Case("broken_yaml", _broken_yaml, expect=["YAML", "line"]),
+    Case("empty_scene_file", _empty_scene, expect=["map"]),
+    Case("scene_file_missing", write_file=False, expect=["cannot read"]),
+    Case("duplicate_yaml_key", _duplicate_yaml_key, expect=["'time.dt'"]),
+    # exactly-one-of rules
+    Case("steps_and_end", _steps_and_end, expect=["'time'", "steps", "end"]),
+    Case("neither_steps_nor_end", _drop("time.steps"), expect=["'time'", "steps", "end"]),
+    Case("no_particle_source", _no_source, expect=["'particles'", "list", "generate"]),
+    Case("list_and_generate", _list_and_generate, expect=["'particles'", "exactly one"]),
+    # walls
+    Case("wall_zero_normal", _set("walls.0.normal", [0, 0, 0]), expect=["'walls.0.normal'", "zero"]),
+    Case("duplicate_wall_name", _duplicate_wall, expect=["'walls.1.name'", "floor"]),
+    Case("wall_normal_along_periodic_axis", _wall_along_periodic, expect=["'walls.0.normal'", "periodic"]),
+    Case("particle_behind_wall", _behind_wall, expect=["'walls.0'"]),
+    Case("stress_wall_oblique_normal", _oblique_stress_wall, expect=["'walls.0.normal'"]),
+    Case("mass_on_kinematic_wall", _set("walls.0.mass", 1.0), expect=["'walls.0.mass'"]),
+    # choices
+    Case("liquid_model_unknown", _set("liquid.model", "honey"),
+         expect=["'liquid.model'", "none", "pendular", "funicular", "pressure", "honey"]),
+    # command line
+    Case("set_without_equals", args=["--set", "solver.tolerance"], names_scene=False,
+         expect=["--set", "solver.tolerance", "KEY=VALUE"]),
+    Case("set_value_not_yaml", args=["--set", "solver.tolerance=[1,"], names_scene=False,
+         expect=["--set", "solver.tolerance"]),
+    Case("set_missing_value", args=["--set"], names_scene=False, expect=["--set"]),
+    Case("set_unknown_key", args=["--set", "solver.tolerence=1e-7"], expect=["'solver.tolerence'", "unknown key"]),
+    Case("set_bad_value", args=["--set", "time.dt=-1"], expect=["'time.dt'", "> 0"]),
+    Case("set_wall_index_out_of_range", args=["--set", "walls.3.friction=0.5"], names_scene=False,
+         expect=["walls.3"]),
+    Case("set_below_a_scalar", args=["--set", "time.dt.x=1"], names_scene=False, expect=["time.dt"]),
+    Case("unknown_option", args=["--frobnicate"], names_scene=False, expect=["--frobnicate"]),
+    Case("second_scene_argument", args=["other.yaml"], names_scene=False, expect=["other.yaml"]),
+]
+
+
+def assert_bad_input(case_id, rc, out, err, scene_path, out_dir, tmp_path, expect, names_scene=True):
+    context = f"case {case_id}: rc={rc}\nstdout:\n{out}\nstderr:\n{err}"
+    assert rc == 1, context
+    assert "Traceback" not in err and "terminate called" not in err, context
+    if names_scene:
+        assert str(scene_path) in err, f"stderr does not name the scene file {scene_path}\n{context}"
+    for s in expect:
+        assert s in err, f"stderr lacks {s!r}\n{context}"
+    assert not Path(out_dir).exists(), f"output directory {out_dir} was created\n{context}"
+    assert not (Path(tmp_path) / "out").exists(), f"default output directory was created\n{context}"
+
+
+def test_cases_are_distinct_and_enough():
+    ids = [c.id for c in CASES]
+    assert len(ids) == len(set(ids))
+    assert len(ids) >= 22
+
+
+@pytest.mark.parametrize("case", CASES, ids=[c.id for c in CASES])
+def test_bad_input(case, tmp_path, run_wetcd):
+    scene_path = tmp_path / f"{case.id}.yaml"
+    if case.write_file:
+        scene = base_scene()
+        text = case.mutate(scene, tmp_path) if case.mutate else None
+        scene_path.write_text(text if isinstance(text, str) else to_yaml(scene))
+    out_dir = tmp_path / f"out_{case.id}"
+    rc, out, err = run_wetcd(["run", scene_path, "--output", out_dir, *case.args], cwd=tmp_path)
+    assert_bad_input(case.id, rc, out, err, scene_path, out_dir, tmp_path, case.expect, case.names_scene)
+
+
+def test_check_rejects_bad_scene_too(tmp_path, run_wetcd):
+    scene = base_scene()
+    scene["solver"] = {"tolerence": 1e-6}
+    path = write_scene(tmp_path / "bad.yaml", scene)
+    rc, out, err = run_wetcd(["check", path], cwd=tmp_path)
+    assert rc == 1, err
+    assert str(path) in err and "'solver.tolerence'" in err, err
+
+
+# --------------------------------------------------------------------------------------------
+# Positive controls.
+
+
+def _run_ok(run_wetcd, tmp_path, scene, name, args=()):
+    path = write_scene(tmp_path / f"{name}.yaml", scene)
+    out_dir = tmp_path / f"out_{name}"
+    rc, out, err = run_wetcd(["run", path, "--output", out_dir, *args], cwd=tmp_path)
+    assert rc == 0, f"rc={rc}\nstdout:\n{out}\nstderr:\n{err}"
+    return path, out_dir
+
+
+def _series_rows(out_dir):
+    lines = (Path(out_dir) / "series.csv").read_text().splitlines()
+    header = lines[0].split(",")
+    return header, [dict(zip(header, l.split(","))) for l in lines[1:]]
+
+
+def test_valid_base_scene_runs(tmp_path, run_wetcd):
+    _, out_dir = _run_ok(run_wetcd, tmp_path, base_scene(), "base")
+    header, rows = _series_rows(out_dir)
+    assert "step" in header and "wall.floor.force" in header
+    assert rows and rows[-1]["step"] == "5"
+    assert (out_dir / "scene.resolved.yaml").is_file()
+    assert (out_dir / "checkpoint_00000005.h5").is_file()
+
+
+def test_valid_particle_file_scene_runs(tmp_path, run_wetcd):
+    scene = base_scene()
+    _particle_file("# x y z r\n1 1 1 0.5\n\n2.5 1 1 0.5   # second grain\n")(scene, tmp_path)
+    _, out_dir = _run_ok(run_wetcd, tmp_path, scene, "file")
+    _, rows = _series_rows(out_dir)
+    assert rows[-1]["step"] == "5"
+
+
+def test_valid_generate_scene_runs(tmp_path, run_wetcd):
+    scene = base_scene()
+    del scene["particles"]["list"]
+    scene["particles"]["generate"] = {"count": 4, "radius": 0.3, "seed": 3}
+    _, out_dir = _run_ok(run_wetcd, tmp_path, scene, "generate")
+    _, rows = _series_rows(out_dir)
+    assert rows[-1]["step"] == "5"
+
+
+# --------------------------------------------------------------------------------------------
+# Checkpoints: restart with another scene, from a truncated or missing file.
+
+
+@pytest.fixture
+def checkpoint_a(tmp_path, run_wetcd):
+    """Scene A run for 5 steps; returns (scene dict, scene path, output dir, checkpoint path)."""
+    scene = base_scene()
+    scene["name"] = "scene_a"
+    path, out_dir = _run_ok(run_wetcd, tmp_path, scene, "A")
+    ckpt = out_dir / "checkpoint_00000005.h5"
+    assert ckpt.is_file()
+    return scene, path, out_dir, ckpt
+
+
+def test_restart_same_scene_continues(checkpoint_a, tmp_path, run_wetcd):
+    # Control for the checkpoint cases below: A's checkpoint restarts A (run on to 10 steps,
+    # a looser solver tolerance is allowed) in its own output directory.
+    scene, _, out_dir, ckpt = checkpoint_a
+    scene["time"]["steps"] = 10
+    scene["solver"] = {"tolerance": 1e-4}
+    path = write_scene(tmp_path / "A10.yaml", scene)
+    rc, out, err = run_wetcd(["run", path, "--output", out_dir, "--restart", ckpt], cwd=tmp_path)
+    assert rc == 0, err
+    _, rows = _series_rows(out_dir)
+    assert [r["step"] for r in rows] == ["0", "5", "10"]
+
+
+def test_restart_with_other_scene(checkpoint_a, tmp_path, run_wetcd):
+    scene, _, _, ckpt = checkpoint_a
+    scene["time"]["steps"] = 10
+    scene["particles"]["density"] = 2.0
+    path = write_scene(tmp_path / "B.yaml", scene)
+    out_dir = tmp_path / "out_B"
+    rc, out, err = run_wetcd(["run", path, "--output", out_dir, "--restart", ckpt], cwd=tmp_path)
+    assert_bad_input("restart_other_scene", rc, out, err, path, out_dir, tmp_path, [str(ckpt)])
+
+
+def test_restart_from_truncated_checkpoint(checkpoint_a, tmp_path, run_wetcd):
+    scene, _, _, ckpt = checkpoint_a
+    truncated = tmp_path / "truncated.h5"
+    shutil.copy(ckpt, truncated)
+    os.truncate(truncated, truncated.stat().st_size // 2)
+    scene["time"]["steps"] = 10
+    path = write_scene(tmp_path / "A10.yaml", scene)
+    out_dir = tmp_path / "out_truncated"
+    rc, out, err = run_wetcd(["run", path, "--output", out_dir, "--restart", truncated], cwd=tmp_path)
+    assert_bad_input("truncated_checkpoint", rc, out, err, path, out_dir, tmp_path, [str(truncated)],
+                     names_scene=False)
+
+
+@pytest.mark.parametrize("kind", ["missing", "not_hdf5", "directory"])
+def test_restart_from_unusable_file(kind, checkpoint_a, tmp_path, run_wetcd):
+    scene, scene_a_path, _, _ = checkpoint_a
+    bad = {"missing": tmp_path / "no_such.h5", "not_hdf5": scene_a_path, "directory": tmp_path}[kind]
+    scene["time"]["steps"] = 10
+    path = write_scene(tmp_path / "A10.yaml", scene)
+    out_dir = tmp_path / f"out_{kind}"
+    rc, out, err = run_wetcd(["run", path, "--output", out_dir, "--restart", bad], cwd=tmp_path)
+    assert_bad_input(f"restart_{kind}", rc, out, err, path, out_dir, tmp_path, [str(bad)], names_scene=False)
+
+
+def test_restart_beyond_last_step(checkpoint_a, tmp_path, run_wetcd):
+    scene, _, _, ckpt = checkpoint_a
+    scene["time"]["steps"] = 3  # the checkpoint is at step 5
+    path = write_scene(tmp_path / "A3.yaml", scene)
+    out_dir = tmp_path / "out_A3"
+    rc, out, err = run_wetcd(["run", path, "--output", out_dir, "--restart", ckpt], cwd=tmp_path)
+    assert_bad_input("restart_beyond", rc, out, err, path, out_dir, tmp_path, [str(ckpt), "step 5"],
+                     names_scene=False)
+
+
+def test_restart_into_fresh_output_dir_leaves_nothing_half_written(checkpoint_a, tmp_path, run_wetcd):
+    # Restarting into a directory that holds no series.csv may either work or fail as bad input,
+    # but a failure must come before anything is written.
+    scene, _, _, ckpt = checkpoint_a
+    scene["time"]["steps"] = 10
+    path = write_scene(tmp_path / "A10.yaml", scene)
+    out_dir = tmp_path / "out_fresh"
+    rc, out, err = run_wetcd(["run", path, "--output", out_dir, "--restart", ckpt], cwd=tmp_path)
+    assert rc in (0, 1), err
+    if rc == 1:
+        assert not out_dir.exists(), f"exit 1 but {out_dir} holds {sorted(os.listdir(out_dir))}\n{err}"
+    else:
+        _, rows = _series_rows(out_dir)
+        assert rows[-1]["step"] == "10"
+
+
+# --------------------------------------------------------------------------------------------
+# wetcd check: the fully resolved scene with every default.
+
+
+def table_defaults():
+    """(path, default text) of every parameter with a default, read from the table's source."""
+    src = (REPO_ROOT / "src" / "scene" / "parameter_table.cpp").read_text()
+    found = re.findall(r'\{"([^"]+)",\s*VT::\w+,\s*(?:"([^"]*)"|std::nullopt)', src)
+    assert len(found) > 20, "could not read the parameter table"
+    return [(p, d) for p, d in found if d]
+
+
+def has_entry(text: str, leaf: str, value: str) -> bool:
+    pattern = r"(?:^|[\s{,])" + re.escape(leaf) + r": " + re.escape(value) + r"(?=$|[\s,}\]])"
+    return re.search(pattern, text, re.MULTILINE) is not None
+
+
+def _check(run_wetcd, tmp_path, scene, args=()):
+    path = write_scene(tmp_path / "check.yaml", scene)
+    rc, out, err = run_wetcd(["check", path, *args], cwd=tmp_path)
+    assert rc == 0, err
+    assert not (tmp_path / "out").exists()
+    return out
+
+
+def test_check_prints_every_default(tmp_path, run_wetcd):
+    scene = base_scene()
+    del scene["gravity"]  # so its default shows too
+    out = _check(run_wetcd, tmp_path, scene)
+    assert has_entry(out, "tolerance", "1e-5"), out
+    assert has_entry(out, "block_size", "128"), out
+    missing = [(p, d) for p, d in table_defaults()
+               if not p.startswith("particles.generate.") and not has_entry(out, p.split(".")[-1], d)]
+    assert not missing, f"defaults not printed: {missing}\n{out}"
+    wall_line = next(l for l in out.splitlines() if "floor" in l)
+    assert has_entry(wall_line, "friction", "0.3"), out  # walls[].friction defaults to contact.friction
+
+
+def test_check_prints_generate_defaults(tmp_path, run_wetcd):
+    scene = base_scene()
+    del scene["particles"]["list"]
+    scene["particles"]["generate"] = {"count": 4, "radius": 0.3}
+    out = _check(run_wetcd, tmp_path, scene)
+    missing = [(p, d) for p, d in table_defaults()
+               if p.startswith("particles.generate.") and not has_entry(out, p.split(".")[-1], d)]
+    assert not missing, f"defaults not printed: {missing}\n{out}"
+    m = re.search(r"radius_max: ([^\s,}]+)", out)  # radius_max defaults to radius
+    assert m and float(m.group(1)) == pytest.approx(0.3), out
+    assert has_entry(out, "region_min", "[0, 0, 0]") and has_entry(out, "region_max", "[4, 4, 4]"), out
+
+
+def test_check_shows_set_override(tmp_path, run_wetcd):
+    out = _check(run_wetcd, tmp_path, base_scene(), ["--set", "solver.tolerance=1e-7"])
+    assert has_entry(out, "tolerance", "1e-7"), out
+    assert not has_entry(out, "tolerance", "1e-5"), out
+
+
+def test_check_shows_set_wall_override(tmp_path, run_wetcd):
+    out = _check(run_wetcd, tmp_path, base_scene(), ["--set", "walls.0.friction=0.5"])
+    wall_line = next(l for l in out.splitlines() if "floor" in l)
+    assert has_entry(wall_line, "friction", "0.5"), out
+    assert has_entry(out, "friction", "0.3"), out  # contact.friction keeps its default
