@@ -235,15 +235,20 @@ void Simulation::step() {
   ++state_.step;
 }
 
+double Simulation::rotational_energy() const {
+  const Particles& p = state_.particles;
+  double e = 0;
+  for (std::size_t k = 0; k < p.owned; ++k)
+    if (p.inv_inertia[k] != 0) e += 0.5 * (p.wx[k] * p.wx[k] + p.wy[k] * p.wy[k] + p.wz[k] * p.wz[k]) / p.inv_inertia[k];
+  return e;
+}
+
 double Simulation::kinetic_energy() const {
   const Particles& p = state_.particles;
   double e = 0;
-  for (std::size_t k = 0; k < p.owned; ++k) {
-    if (p.inv_mass[k] == 0) continue;
-    e += 0.5 * (p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k] + p.vz[k] * p.vz[k]) / p.inv_mass[k];
-    e += 0.5 * (p.wx[k] * p.wx[k] + p.wy[k] * p.wy[k] + p.wz[k] * p.wz[k]) / p.inv_inertia[k];
-  }
-  return e;
+  for (std::size_t k = 0; k < p.owned; ++k)
+    if (p.inv_mass[k] != 0) e += 0.5 * (p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k] + p.vz[k] * p.vz[k]) / p.inv_mass[k];
+  return e + rotational_energy();
 }
 
 Vec3 Simulation::stress_diagonal() const {
@@ -269,7 +274,7 @@ Vec3 Simulation::stress_diagonal() const {
 
 std::vector<std::string> Simulation::series_columns() const {
   std::vector<std::string> c = {"step", "time", "dt", "iterations", "residual", "contacts", "wall_contacts",
-                                "kinetic_energy", "max_overlap", "wall_seconds"};
+                                "kinetic_energy", "rotational_energy", "max_overlap", "wall_seconds"};
   for (const Wall& w : state_.walls) {
     c.push_back("wall." + w.name + ".position");
     c.push_back("wall." + w.name + ".force");
@@ -287,6 +292,7 @@ std::vector<double> Simulation::series_row(double wall_seconds) const {
                            double(state_.contacts.size()),
                            double(state_.wall_contacts.size()),
                            kinetic_energy(),
+                           rotational_energy(),
                            state_.max_overlap,
                            wall_seconds};
   for (const Wall& w : state_.walls) {

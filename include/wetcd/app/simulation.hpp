@@ -41,7 +41,8 @@ class Simulation {
   io::StateRecord record(bool from_step_start = false) const;
   std::vector<std::string> series_columns() const;
   std::vector<double> series_row(double wall_seconds) const;
-  double kinetic_energy() const;
+  double kinetic_energy() const;     // translation and rotation
+  double rotational_energy() const;  // its rotational part
   // Love-Weber stress of the contact network over the domain volume (compression > 0).
   Vec3 stress_diagonal() const;
 

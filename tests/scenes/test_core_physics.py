@@ -1,0 +1,120 @@
+"""Scene-level validation of the dry Contact Dynamics core (issue 2, tests 4, 6, 7).
+
+Each test runs a scene of input/ through the wetcd executable and asserts numbers against
+analytic values (weight, requested solid fraction) or against another run (bitwise restart).
+"""
+import math
+
+import h5py
+import numpy as np
+import pytest
+from scipy.spatial import cKDTree
+
+from wetcd_post.series import read_series
+from wetcd_post.snapshot import read_snapshot, list_snapshots
+
+
+def sphere_volume(r):
+    return 4.0 / 3.0 * math.pi * r**3
+
+
+def run_ok(run_wetcd, args, timeout=600):
+    rc, out, err = run_wetcd(args, timeout=timeout)
+    assert rc == 0, f"wetcd {' '.join(map(str, args))} exited {rc}\n{out[-2000:]}\n{err[-2000:]}"
+    return out
+
+
+def test_deposition_settles_and_the_floor_carries_the_weight(run_wetcd, repo_root, tmp_path):
+    """2000 spheres fall onto a floor (periodic in x, y): the translational kinetic energy
+    falls below 1e-8 of its peak, the floor force equals the weight within 0.5 %, and no
+    overlap exceeds 1e-3 R at any output step."""
+    out = tmp_path / "dep"
+    run_ok(run_wetcd, ["run", repo_root / "input" / "deposition.yaml", "--output", out])
+    s = read_series(out)
+    last = read_snapshot(list_snapshots(out)[-1])
+    assert last.step == 2000
+    weight = 1.0 * sphere_volume(last.particles.radius).sum() * 1.0  # rho = 1, g = 1
+    translational = s["kinetic_energy"] - s["rotational_energy"]
+    peak = s["kinetic_energy"].max()
+    assert peak > 0
+    assert translational[-1] < 1e-8 * peak, (translational[-1], peak)
+    floor = s["wall.floor.force"][-1]
+    assert abs(floor - weight) < 0.005 * weight, (floor, weight)
+    assert s["max_overlap"].max() < 1e-3 * 0.95
+    # the rotational part left is rattlers' spin about their one contact normal, which point
+    # contacts cannot resist; it is small against the peak
+    assert s["rotational_energy"][-1] < 1e-5 * peak
+
+
+def periodic_min_gap(position, radius, box):
+    tree = cKDTree(position, boxsize=box)
+    pairs = tree.query_pairs(2 * radius.max(), output_type="ndarray")
+    d = position[pairs[:, 0]] - position[pairs[:, 1]]
+    d -= box * np.round(d / box)
+    gap = np.linalg.norm(d, axis=1) - radius[pairs[:, 0]] - radius[pairs[:, 1]]
+    return gap.min()
+
+
+def test_packing_generator_reaches_the_solid_fraction(run_wetcd, repo_root, tmp_path):
+    """2000 equal spheres in a fully periodic box grown to solid fraction 0.60: reached within
+    0.002, no overlap above 1e-4 R; the same seed gives the same packing bit for bit, another
+    seed another packing."""
+    scene = repo_root / "input" / "packing.yaml"
+    snaps = {}
+    for label, seed in (("a", 7), ("b", 7), ("c", 8)):
+        out = tmp_path / label
+        run_ok(run_wetcd, ["run", scene, "--output", out, "--set", f"particles.generate.seed={seed}"])
+        snaps[label] = read_snapshot(list_snapshots(out)[-1])
+    a = snaps["a"]
+    r = a.particles.radius
+    assert len(r) == 2000
+    fraction = sphere_volume(r).sum() / 20.0**3
+    assert abs(fraction - 0.60) < 0.002, fraction
+    gap = periodic_min_gap(a.particles.position % 20.0, r, 20.0)
+    assert gap > -1e-4 * r.min(), gap
+    assert np.array_equal(a.particles.position, snaps["b"].particles.position)
+    assert np.array_equal(a.particles.radius, snaps["b"].particles.radius)
+    assert not np.array_equal(a.particles.position, snaps["c"].particles.position)
+
+
+RESTART_SCENE = """\
+name: restart
+domain: {{min: [0, 0, 0], max: [12, 12, 30], periodic: [x, y]}}
+gravity: [0, 0, -1]
+particles:
+  density: 1
+  generate: {{count: 300, radius: 0.5, radius_max: 0.6, seed: 5, region_max: [12, 12, 10]}}
+walls:
+  - {{name: floor, point: [0, 0, 0], normal: [0, 0, 1]}}
+  - {{name: lid, point: [0, 0, 30], normal: [0, 0, -1], stress: 0.01}}
+contact: {{friction: 0.4}}
+solver: {{tolerance: 1e-6, max_iterations: 300}}
+time: {{dt: 0.02, steps: {steps}}}
+output: {{every: 10, checkpoint_every: 100}}
+"""
+
+
+def test_restart_continues_bitwise(run_wetcd, tmp_path):
+    """200 steps in one run against 100 steps, a restart from the checkpoint, and 100 more:
+    particle state, contact impulses, walls and the series agree bit for bit."""
+    scene = tmp_path / "restart.yaml"
+    scene.write_text(RESTART_SCENE.format(steps=200))
+    run_ok(run_wetcd, ["run", scene, "--output", tmp_path / "whole"])
+    first = tmp_path / "first.yaml"
+    first.write_text(RESTART_SCENE.format(steps=100))
+    run_ok(run_wetcd, ["run", first, "--output", tmp_path / "split"])
+    run_ok(run_wetcd, ["run", scene, "--output", tmp_path / "split",
+                       "--restart", tmp_path / "split" / "checkpoint_00000100.h5"])
+    whole = h5py.File(tmp_path / "whole" / "checkpoint_00000200.h5", "r")
+    split = h5py.File(tmp_path / "split" / "checkpoint_00000200.h5", "r")
+    compared = 0
+    for group in ("particles", "contacts", "wall_contacts", "walls"):
+        for name, data in whole[group].items():
+            assert np.array_equal(data[()], split[group][name][()]), f"/{group}/{name} differs"
+            compared += 1
+    assert compared >= 11
+    assert whole["contacts/ids"].shape[0] > 300  # a settled packing, not an empty test
+    a, b = read_series(tmp_path / "whole"), read_series(tmp_path / "split")
+    for column in a:
+        if column != "wall_seconds":
+            assert np.array_equal(a[column], b[column]), column
