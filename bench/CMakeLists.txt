@@ -1,1 +1,4 @@
 # Benchmarks: built with the project, run by hand (see docs/PERFORMANCE.md).
+add_executable(bench_nlgs ${CMAKE_CURRENT_SOURCE_DIR}/nlgs_throughput.cpp)
+target_link_libraries(bench_nlgs PRIVATE wetcd_lib)
+set_target_properties(bench_nlgs PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

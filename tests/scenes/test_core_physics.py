@@ -118,3 +118,18 @@ def test_restart_continues_bitwise(run_wetcd, tmp_path):
     for column in a:
         if column != "wall_seconds":
             assert np.array_equal(a[column], b[column]), column
+
+
+def test_stress_controlled_lid_holds_its_stress(run_wetcd, repo_root, tmp_path):
+    """A lid holding sigma = 0.1 on 600 grains (solid fraction 0.60, no gravity): once the lid
+    is static its force equals sigma * A within 1 %, and so does the floor's."""
+    out = tmp_path / "lid"
+    run_ok(run_wetcd, ["run", repo_root / "input" / "stress_lid.yaml", "--output", out])
+    s = read_series(out)
+    target = 0.1 * 12.0 * 12.0
+    # static: the lid moved less than 1e-5 R over the last 200 steps
+    lid = s["wall.lid.position"]
+    assert abs(lid[-1] - lid[-3]) < 1e-5 * 0.5, lid[-3:]
+    for column in ("wall.lid.force", "wall.floor.force"):
+        force = s[column][-1]
+        assert abs(force - target) < 0.01 * target, (column, force, target)
