@@ -109,8 +109,10 @@ Lattice make_lattice(std::size_t n, std::uint64_t seed) {
     for (std::size_t r = 0; r < ny && count < n; ++r)
       for (std::size_t c = 0; c < nx && count < n; ++c) {
         double x = ox + c * a + ((r % 2) ? a / 2 : 0) + uj(rng), y = oy + r * row + uj(rng);
-        x = std::fmod(x, lx);
-        y = std::fmod(y, ly);
+        x -= lx * std::floor(x / lx);  // wrap into [0, L)
+        y -= ly * std::floor(y / ly);
+        if (x >= lx) x = 0;
+        if (y >= ly) y = 0;
         f << x << ' ' << y << ' ' << z + uj(rng) << ' ' << ur(rng) << '\n';
         ++count;
       }
@@ -226,8 +228,22 @@ void locality(const Problem& q, double& pair_span, double& step_span) {
 
 }  // namespace
 
+int run(int argc, char** argv);
+
 int main(int argc, char** argv) {
   MPI_Init(&argc, &argv);
+  int rc = 0;
+  try {
+    rc = run(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "bench_nlgs: %s\n", e.what());
+    rc = 1;
+  }
+  MPI_Finalize();
+  return rc;
+}
+
+int run(int argc, char** argv) {
   const Options o = parse(argc, argv);
   std::printf("# bench_nlgs: sweeps=%llu repeats=%d warmup=%d (best of repeats; tolerance 0)\n",
               (unsigned long long)o.sweeps, o.repeats, o.warmup);
@@ -300,6 +316,5 @@ int main(int argc, char** argv) {
     std::printf("| %zu | %s | %llu | %zu | %llu | %.4f | %.4f | %.3e | %.0f | %.1f |\n", r.n, r.order.c_str(),
                 (unsigned long long)r.block, r.contacts, (unsigned long long)o.sweeps, r.m.seconds, r.m.median,
                 double(r.m.updates) / r.m.seconds, r.pair_span, r.step_span);
-  MPI_Finalize();
   return 0;
 }

@@ -1,4 +1,4 @@
-# A loose packing between a fixed floor and a lid that holds a normal stress (no gravity).
+# A packing (solid fraction 0.60) between a fixed floor and a lid that holds a normal stress (no gravity).
 # The lid is a body of the contact solve; once static its force equals stress * area.
 name: stress_lid
 domain: {min: [0, 0, 0], max: [12, 12, 20], periodic: [x, y]}
