@@ -43,7 +43,7 @@ struct Options {
   std::vector<std::size_t> n = {10000, 100000};
   std::uint64_t sweeps = 30;
   int repeats = 3;
-  int warmup = 3;
+  int warmup = 10;
   std::uint64_t seed = 7;
 };
 
@@ -81,44 +81,70 @@ Options parse(int argc, char** argv) {
 }
 
 // Jittered HCP lattice of spheres, radii uniform in [0.98, 1.0] (2 % polydispersity), lattice
-// constant 2 * 1.0 + 0.002: every neighbour gap lies in [0.002 - jitter, 0.042 + jitter], inside
-// the default search margin (0.05 R), so the 12 lattice neighbours are all in the contact set.
+// constant 2 * 1.0 + 0.002 in the horizontal planes (in-layer gaps 0.001 ... 0.042, inside the
+// default search margin of 0.05 R). Layers are stacked ABAB, but each grain is lowered until it
+// rests on its lower neighbours (surface gap 1e-4) instead of sitting at the ideal layer height,
+// so that the packing carries its weight from the first step on without a long settling run.
 struct Lattice {
   std::string scene_yaml;
   std::size_t n = 0;
 };
 
 Lattice make_lattice(std::size_t n, std::uint64_t seed) {
-  const double rmax = 1.0, rmin = 0.98, a = 2 * rmax + 0.002, jitter = 0.0005;
-  const double row = a * std::sqrt(3.0) / 2, layer = a * std::sqrt(2.0 / 3.0);
+  const double rmax = 1.0, rmin = 0.98, a = 2 * rmax + 0.002, jitter = 0.0005, rest_gap = 1e-4;
+  const double row = a * std::sqrt(3.0) / 2;
   // square-ish footprint, column about as high as wide; ny even for the periodic triangular net
-  std::size_t nx = std::max<std::size_t>(4, std::size_t(std::lround(std::cbrt(double(n)) * 1.0)));
-  std::size_t ny = nx + (nx % 2);
+  const std::size_t nx = std::max<std::size_t>(4, std::size_t(std::lround(std::cbrt(double(n)))));
+  const std::size_t ny = nx + (nx % 2);
   const std::size_t per_layer = nx * ny;
   const std::size_t layers = (n + per_layer - 1) / per_layer;
   const double lx = nx * a, ly = ny * row;
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> ur(rmin, rmax), uj(-jitter, jitter);
+  struct G {
+    double x, y, z, r;
+  };
+  std::vector<G> below(per_layer), here(per_layer);
   const std::string file = "/tmp/wetcd_bench_nlgs_" + std::to_string(n) + ".txt";
   std::ofstream f(file);
   f.precision(17);
   std::size_t count = 0;
+  double top = 0;
   for (std::size_t l = 0; l < layers && count < n; ++l) {
     const double ox = (l % 2) ? a / 2 : 0, oy = (l % 2) ? row / 3 : 0;
-    const double z = rmax + 0.002 + l * layer;
-    for (std::size_t r = 0; r < ny && count < n; ++r)
-      for (std::size_t c = 0; c < nx && count < n; ++c) {
-        double x = ox + c * a + ((r % 2) ? a / 2 : 0) + uj(rng), y = oy + r * row + uj(rng);
-        x -= lx * std::floor(x / lx);  // wrap into [0, L)
-        y -= ly * std::floor(y / ly);
-        if (x >= lx) x = 0;
-        if (y >= ly) y = 0;
-        f << x << ' ' << y << ' ' << z + uj(rng) << ' ' << ur(rng) << '\n';
-        ++count;
+    for (std::size_t r = 0; r < ny; ++r)
+      for (std::size_t c = 0; c < nx; ++c) {
+        G g;
+        g.x = ox + c * a + ((r % 2) ? a / 2 : 0) + uj(rng);
+        g.y = oy + r * row + uj(rng);
+        g.x -= lx * std::floor(g.x / lx);  // wrap into [0, L)
+        g.y -= ly * std::floor(g.y / ly);
+        if (g.x >= lx) g.x = 0;
+        if (g.y >= ly) g.y = 0;
+        g.r = ur(rng);
+        g.z = g.r + rest_gap;  // on the floor
+        if (l > 0) {
+          for (int dr = -2; dr <= 2; ++dr)
+            for (int dc = -2; dc <= 2; ++dc) {
+              const G& b = below[((r + ny + dr) % ny) * nx + (c + nx + dc) % nx];
+              double dx = g.x - b.x, dy = g.y - b.y;
+              dx -= lx * std::round(dx / lx);
+              dy -= ly * std::round(dy / ly);
+              const double d2 = dx * dx + dy * dy, s = g.r + b.r + rest_gap;
+              if (d2 < s * s) g.z = std::max(g.z, b.z + std::sqrt(s * s - d2));
+            }
+        }
+        here[r * nx + c] = g;
       }
+    for (std::size_t k = 0; k < per_layer && count < n; ++k, ++count) {
+      const G& g = here[k];
+      f << g.x << ' ' << g.y << ' ' << g.z << ' ' << g.r << '\n';
+      top = std::max(top, g.z + g.r);
+    }
+    std::swap(below, here);
   }
   f.close();
-  const double height = rmax + layers * layer + 20;
+  const double height = top + 20;
   std::ostringstream s;
   s.precision(17);
   s << "name: bench_nlgs\n"
@@ -127,7 +153,7 @@ Lattice make_lattice(std::size_t n, std::uint64_t seed) {
     << "particles: {density: 1, file: " << file << "}\n"
     << "walls:\n  - {name: floor, point: [0, 0, 0], normal: [0, 0, 1]}\n"
     << "contact: {friction: 0.3}\n"
-    << "solver: {tolerance: 1e-4, max_iterations: 200}\n"
+    << "solver: {tolerance: 1e-4, max_iterations: 100}\n"
     << "time: {dt: 0.02, steps: 100}\n"
     << "output: {every: 1000}\n";
   return {s.str(), count};

@@ -25,14 +25,20 @@ def run_ok(run_wetcd, args, timeout=600):
 
 
 def test_deposition_settles_and_the_floor_carries_the_weight(run_wetcd, repo_root, tmp_path):
-    """2000 spheres fall onto a floor (periodic in x, y): the translational kinetic energy
-    falls below 1e-8 of its peak, the floor force equals the weight within 0.5 %, and no
-    overlap exceeds 1e-3 R at any output step."""
+    """2000 spheres fall onto a floor (periodic in x, y). The pour runs at tolerance 1e-4; a
+    restart with tolerance 1e-7 (solver keys may change on restart) lets the packing come to
+    rest. Then the translational kinetic energy is below 1e-8 of its peak, the floor force
+    equals the weight within 0.5 %, and no overlap exceeded 1e-3 R at any output step."""
     out = tmp_path / "dep"
-    run_ok(run_wetcd, ["run", repo_root / "input" / "deposition.yaml", "--output", out])
+    scene = repo_root / "input" / "deposition.yaml"
+    run_ok(run_wetcd, ["run", scene, "--output", out])
+    run_ok(run_wetcd, ["run", scene, "--output", out, "--restart", out / "checkpoint_00002000.h5",
+                       "--set", "time.steps=2400", "--set", "solver.tolerance=1e-7",
+                       "--set", "solver.max_iterations=3000"])
     s = read_series(out)
+    assert s["step"][-1] == 2400
     last = read_snapshot(list_snapshots(out)[-1])
-    assert last.step == 2000
+    assert last.step == 2400
     weight = 1.0 * sphere_volume(last.particles.radius).sum() * 1.0  # rho = 1, g = 1
     translational = s["kinetic_energy"] - s["rotational_energy"]
     peak = s["kinetic_energy"].max()
@@ -41,8 +47,8 @@ def test_deposition_settles_and_the_floor_carries_the_weight(run_wetcd, repo_roo
     floor = s["wall.floor.force"][-1]
     assert abs(floor - weight) < 0.005 * weight, (floor, weight)
     assert s["max_overlap"].max() < 1e-3 * 0.95
-    # the rotational part left is rattlers' spin about their one contact normal, which point
-    # contacts cannot resist; it is small against the peak
+    # What rotation is left is rattlers spinning about their one contact normal, which point
+    # contacts cannot resist (no torsional friction in the model); it is small.
     assert s["rotational_energy"][-1] < 1e-5 * peak
 
 

@@ -56,6 +56,8 @@ TEST_P(Incline, AccelerationMatchesRollingOrSliding) {
   const bool rolls = std::tan(a) <= 3.5 * mu;
   const double expected = rolls ? 5.0 / 7.0 * g * std::sin(a) : g * (std::sin(a) - mu * std::cos(a));
   const double expected_angular = rolls ? -expected / 1.0 : -2.5 * mu * g * std::cos(a) / 1.0;
+  std::printf("incline %.0f deg, mu %.1f (%s): a = %.6f (expected %.6f), alpha_dot = %.6f (expected %.6f)\n",
+              alpha_deg, mu, rolls ? "rolls" : "slides", accel, expected, angular_accel, expected_angular);
   EXPECT_NEAR(accel, expected, 0.005 * expected) << (rolls ? "rolling" : "sliding");
   EXPECT_NEAR(angular_accel, expected_angular, 0.005 * std::abs(expected_angular));
   // it stays on the plane
@@ -86,6 +88,7 @@ TEST(Column, ContactForcesCarryTheWeightAbove) {
     const double zlow = std::min(p.z[st.contacts.i[c]], p.z[st.contacts.j[c]]);
     const int above = 10 - int(std::lround((zlow - 1) / 2)) - 1;
     const double force = std::abs(st.contacts.rz[c]) / st.dt;
+    std::printf("column: contact below %d grains carries %.12g m g\n", above, force / (m * g));
     EXPECT_NEAR(force, above * m * g, 10 * tol * 10 * m * g) << "contact below " << above << " grains";
   }
   EXPECT_NEAR(st.wall_contacts.rz[0] / st.dt, 10 * m * g, 10 * tol * 10 * m * g);
@@ -112,6 +115,8 @@ TEST(Drop, InelasticImpactStopsAtContact) {
   }
   // free fall from 2.2 above contact takes sqrt(2 h / g) = 0.67 s
   EXPECT_NEAR(impact * 0.001, std::sqrt(2 * 2.2 / 9.81), 0.002);
+  std::printf("drop: impact at step %d, max overlap %.3e R, final height %.15f\n", impact, worst,
+              sim.state().particles.z[0]);
   EXPECT_LT(worst, 1e-3);
   EXPECT_NEAR(sim.state().particles.z[0], 1.0, 1e-12);
 }
