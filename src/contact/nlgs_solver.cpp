@@ -18,108 +18,85 @@ struct Sums {
   double change = 0, total = 0;
 };
 
-// One grain-grain contact. Velocities are read, the local problem solved, and the impulse
-// increment applied to both grains at once (Gauss-Seidel).
-inline void relax_pair(Particles& p, ContactSet& c, std::size_t k, double inv_dt, double mu, Sums& s) {
-  const std::uint32_t i = c.i[k], j = c.j[k];
-  const double nx = c.nx[k], ny = c.ny[k], nz = c.nz[k];
-  const double ri = p.radius[i], rj = p.radius[j];
-  // relative velocity of the contact points: u = v_j - v_i - (R_j w_j + R_i w_i) x n
-  const double ax = rj * p.wx[j] + ri * p.wx[i], ay = rj * p.wy[j] + ri * p.wy[i], az = rj * p.wz[j] + ri * p.wz[i];
-  const double ux = p.vx[j] - p.vx[i] - (ay * nz - az * ny);
-  const double uy = p.vy[j] - p.vy[i] - (az * nx - ax * nz);
-  const double uz = p.vz[j] - p.vz[i] - (ax * ny - ay * nx);
-  const double un = ux * nx + uy * ny + uz * nz;
-  const double r0x = c.rx[k], r0y = c.ry[k], r0z = c.rz[k];
-  const double rn0 = r0x * nx + r0y * ny + r0z * nz;
-  // Signorini with the gap term: the normal velocity that closes the gap exactly in one step.
-  const double rn = std::max(0.0, rn0 - (un + c.gap[k] * inv_dt) * c.inv_an[k]);
-  // Sticking trial, projected onto the Coulomb disc.
-  const double inv_at = c.inv_at[k];
-  double tx = (r0x - rn0 * nx) - (ux - un * nx) * inv_at;
-  double ty = (r0y - rn0 * ny) - (uy - un * ny) * inv_at;
-  double tz = (r0z - rn0 * nz) - (uz - un * nz) * inv_at;
-  const double t2 = tx * tx + ty * ty + tz * tz, bound = mu * rn;
-  if (t2 > bound * bound) {
-    const double scale = bound / std::sqrt(t2);
-    tx *= scale;
-    ty *= scale;
-    tz *= scale;
-  }
-  const double rx = rn * nx + tx, ry = rn * ny + ty, rz = rn * nz + tz;
-  const double dx = rx - r0x, dy = ry - r0y, dz = rz - r0z;
-  c.rx[k] = rx;
-  c.ry[k] = ry;
-  c.rz[k] = rz;
-  const double mi = p.inv_mass[i], mj = p.inv_mass[j];
-  p.vx[i] -= mi * dx;
-  p.vy[i] -= mi * dy;
-  p.vz[i] -= mi * dz;
-  p.vx[j] += mj * dx;
-  p.vy[j] += mj * dy;
-  p.vz[j] += mj * dz;
-  // both grains turn by -I^-1 R (n x dr)
-  const double cx = ny * dz - nz * dy, cy = nz * dx - nx * dz, cz = nx * dy - ny * dx;
-  const double si = p.inv_inertia[i] * ri, sj = p.inv_inertia[j] * rj;
-  p.wx[i] -= si * cx;
-  p.wy[i] -= si * cy;
-  p.wz[i] -= si * cz;
-  p.wx[j] -= sj * cx;
-  p.wy[j] -= sj * cy;
-  p.wz[j] -= sj * cz;
-  s.change += std::abs(dx) + std::abs(dy) + std::abs(dz);
-  s.total += std::abs(rx) + std::abs(ry) + std::abs(rz);
+// The exact local solution of one contact, given the relative velocity u of the contact
+// points (with the current impulse r0 applied): the normal impulse that makes u_n = -gap/dt,
+// projected onto r_n >= 0 (Signorini with the gap term), then the sticking tangential trial,
+// projected onto the Coulomb disc |r_t| <= mu r_n. Returns the new impulse in r.
+inline void solve_local(const double u[3], const double n[3], const double r0[3], double gap_velocity,
+                        double inv_an, double inv_at, double mu, double r[3]) {
+  const double un = u[0] * n[0] + u[1] * n[1] + u[2] * n[2];
+  const double rn0 = r0[0] * n[0] + r0[1] * n[1] + r0[2] * n[2];
+  const double rn = std::max(0.0, rn0 - (un + gap_velocity) * inv_an);
+  double t[3];
+  for (int a = 0; a < 3; ++a) t[a] = (r0[a] - rn0 * n[a]) - (u[a] - un * n[a]) * inv_at;
+  const double t2 = t[0] * t[0] + t[1] * t[1] + t[2] * t[2], bound = mu * rn;
+  const double scale = t2 > bound * bound ? bound / std::sqrt(t2) : 1.0;
+  for (int a = 0; a < 3; ++a) r[a] = rn * n[a] + scale * t[a];
 }
 
-// One grain-wall contact; the wall is body i with velocity along its normal only.
+// Applies the impulse increment dr at the contact point -R n of grain j (and, for a pair,
+// -dr at +R n of grain i: both turn by -I^-1 R (n x dr)).
+inline void push_grain(Particles& p, std::uint32_t j, double sign, const double n[3], const double dr[3]) {
+  const double m = p.inv_mass[j], s = p.inv_inertia[j] * p.radius[j];
+  p.vx[j] += sign * m * dr[0];
+  p.vy[j] += sign * m * dr[1];
+  p.vz[j] += sign * m * dr[2];
+  p.wx[j] -= s * (n[1] * dr[2] - n[2] * dr[1]);
+  p.wy[j] -= s * (n[2] * dr[0] - n[0] * dr[2]);
+  p.wz[j] -= s * (n[0] * dr[1] - n[1] * dr[0]);
+}
+
+inline void accumulate(const double r[3], const double dr[3], Sums& s) {
+  s.change += std::abs(dr[0]) + std::abs(dr[1]) + std::abs(dr[2]);
+  s.total += std::abs(r[0]) + std::abs(r[1]) + std::abs(r[2]);
+}
+
+// One grain-grain contact, Gauss-Seidel: read velocities, solve, apply to both grains at once.
+inline void relax_pair(Particles& p, ContactSet& c, std::size_t k, double inv_dt, double mu, Sums& s) {
+  const std::uint32_t i = c.i[k], j = c.j[k];
+  const double n[3] = {c.nx[k], c.ny[k], c.nz[k]};
+  const double ri = p.radius[i], rj = p.radius[j];
+  // u = v_j - v_i - (R_j w_j + R_i w_i) x n
+  const double ax = rj * p.wx[j] + ri * p.wx[i], ay = rj * p.wy[j] + ri * p.wy[i], az = rj * p.wz[j] + ri * p.wz[i];
+  const double u[3] = {p.vx[j] - p.vx[i] - (ay * n[2] - az * n[1]), p.vy[j] - p.vy[i] - (az * n[0] - ax * n[2]),
+                       p.vz[j] - p.vz[i] - (ax * n[1] - ay * n[0])};
+  const double r0[3] = {c.rx[k], c.ry[k], c.rz[k]};
+  double r[3];
+  solve_local(u, n, r0, c.gap[k] * inv_dt, c.inv_an[k], c.inv_at[k], mu, r);
+  const double dr[3] = {r[0] - r0[0], r[1] - r0[1], r[2] - r0[2]};
+  c.rx[k] = r[0];
+  c.ry[k] = r[1];
+  c.rz[k] = r[2];
+  push_grain(p, i, -1.0, n, dr);
+  push_grain(p, j, 1.0, n, dr);
+  accumulate(r, dr, s);
+}
+
+// One grain-wall contact; the wall is body i, moving along its normal only.
 inline void relax_wall(Particles& p, const std::vector<Wall>& walls, WallContactSet& c, std::size_t k,
                        double inv_dt, const double* wall_mu, const double* wall_inv_mass, double* wall_vn,
                        Sums& s) {
   const std::uint32_t w = c.wall[k], j = c.particle[k];
   const Wall& wall = walls[w];
-  const double nx = wall.normal.x, ny = wall.normal.y, nz = wall.normal.z;
+  const double n[3] = {wall.normal.x, wall.normal.y, wall.normal.z};
   const double rj = p.radius[j];
   // wall velocity: prescribed tangential part plus its (possibly free) normal part
-  const double vt = dot(wall.velocity, wall.normal);
-  const double vwx = wall.velocity.x + (wall_vn[w] - vt) * nx;
-  const double vwy = wall.velocity.y + (wall_vn[w] - vt) * ny;
-  const double vwz = wall.velocity.z + (wall_vn[w] - vt) * nz;
+  const double vn_extra = wall_vn[w] - dot(wall.velocity, wall.normal);
+  const double vw[3] = {wall.velocity.x + vn_extra * n[0], wall.velocity.y + vn_extra * n[1],
+                        wall.velocity.z + vn_extra * n[2]};
   const double ax = rj * p.wx[j], ay = rj * p.wy[j], az = rj * p.wz[j];
-  const double ux = p.vx[j] - vwx - (ay * nz - az * ny);
-  const double uy = p.vy[j] - vwy - (az * nx - ax * nz);
-  const double uz = p.vz[j] - vwz - (ax * ny - ay * nx);
-  const double un = ux * nx + uy * ny + uz * nz;
-  const double r0x = c.rx[k], r0y = c.ry[k], r0z = c.rz[k];
-  const double rn0 = r0x * nx + r0y * ny + r0z * nz;
-  const double rn = std::max(0.0, rn0 - (un + c.gap[k] * inv_dt) * c.inv_an[k]);
-  const double inv_at = c.inv_at[k];
-  double tx = (r0x - rn0 * nx) - (ux - un * nx) * inv_at;
-  double ty = (r0y - rn0 * ny) - (uy - un * ny) * inv_at;
-  double tz = (r0z - rn0 * nz) - (uz - un * nz) * inv_at;
-  const double t2 = tx * tx + ty * ty + tz * tz, bound = wall_mu[w] * rn;
-  if (t2 > bound * bound) {
-    const double scale = bound / std::sqrt(t2);
-    tx *= scale;
-    ty *= scale;
-    tz *= scale;
-  }
-  const double rx = rn * nx + tx, ry = rn * ny + ty, rz = rn * nz + tz;
-  const double dx = rx - r0x, dy = ry - r0y, dz = rz - r0z;
-  c.rx[k] = rx;
-  c.ry[k] = ry;
-  c.rz[k] = rz;
-  const double mj = p.inv_mass[j];
-  p.vx[j] += mj * dx;
-  p.vy[j] += mj * dy;
-  p.vz[j] += mj * dz;
-  const double cx = ny * dz - nz * dy, cy = nz * dx - nx * dz, cz = nx * dy - ny * dx;
-  const double sj = p.inv_inertia[j] * rj;
-  p.wx[j] -= sj * cx;
-  p.wy[j] -= sj * cy;
-  p.wz[j] -= sj * cz;
-  wall_vn[w] -= wall_inv_mass[w] * (dx * nx + dy * ny + dz * nz);
-  s.change += std::abs(dx) + std::abs(dy) + std::abs(dz);
-  s.total += std::abs(rx) + std::abs(ry) + std::abs(rz);
+  const double u[3] = {p.vx[j] - vw[0] - (ay * n[2] - az * n[1]), p.vy[j] - vw[1] - (az * n[0] - ax * n[2]),
+                       p.vz[j] - vw[2] - (ax * n[1] - ay * n[0])};
+  const double r0[3] = {c.rx[k], c.ry[k], c.rz[k]};
+  double r[3];
+  solve_local(u, n, r0, c.gap[k] * inv_dt, c.inv_an[k], c.inv_at[k], wall_mu[w], r);
+  const double dr[3] = {r[0] - r0[0], r[1] - r0[1], r[2] - r0[2]};
+  c.rx[k] = r[0];
+  c.ry[k] = r[1];
+  c.rz[k] = r[2];
+  push_grain(p, j, 1.0, n, dr);
+  wall_vn[w] -= wall_inv_mass[w] * (dr[0] * n[0] + dr[1] * n[1] + dr[2] * n[2]);
+  accumulate(r, dr, s);
 }
 
 }  // namespace
@@ -139,38 +116,18 @@ NlgsReport NlgsSolver::solve(Particles& p, std::vector<Wall>& walls, ContactSet&
 
   // Warm start: the previous step's impulses act on the free velocities.
   for (std::size_t k = 0; k < c.size(); ++k) {
-    const std::uint32_t i = c.i[k], j = c.j[k];
-    const double dx = c.rx[k], dy = c.ry[k], dz = c.rz[k];
-    if (dx == 0 && dy == 0 && dz == 0) continue;
-    const double nx = c.nx[k], ny = c.ny[k], nz = c.nz[k];
-    p.vx[i] -= p.inv_mass[i] * dx;
-    p.vy[i] -= p.inv_mass[i] * dy;
-    p.vz[i] -= p.inv_mass[i] * dz;
-    p.vx[j] += p.inv_mass[j] * dx;
-    p.vy[j] += p.inv_mass[j] * dy;
-    p.vz[j] += p.inv_mass[j] * dz;
-    const double cx = ny * dz - nz * dy, cy = nz * dx - nx * dz, cz = nx * dy - ny * dx;
-    const double si = p.inv_inertia[i] * p.radius[i], sj = p.inv_inertia[j] * p.radius[j];
-    p.wx[i] -= si * cx;
-    p.wy[i] -= si * cy;
-    p.wz[i] -= si * cz;
-    p.wx[j] -= sj * cx;
-    p.wy[j] -= sj * cy;
-    p.wz[j] -= sj * cz;
+    const double dr[3] = {c.rx[k], c.ry[k], c.rz[k]};
+    if (dr[0] == 0 && dr[1] == 0 && dr[2] == 0) continue;
+    const double n[3] = {c.nx[k], c.ny[k], c.nz[k]};
+    push_grain(p, c.i[k], -1.0, n, dr);
+    push_grain(p, c.j[k], 1.0, n, dr);
   }
   for (std::size_t k = 0; k < w.size(); ++k) {
-    const std::uint32_t j = w.particle[k];
-    const Vec3 n = walls[w.wall[k]].normal;
-    const double dx = w.rx[k], dy = w.ry[k], dz = w.rz[k];
-    p.vx[j] += p.inv_mass[j] * dx;
-    p.vy[j] += p.inv_mass[j] * dy;
-    p.vz[j] += p.inv_mass[j] * dz;
-    const double cx = n.y * dz - n.z * dy, cy = n.z * dx - n.x * dz, cz = n.x * dy - n.y * dx;
-    const double sj = p.inv_inertia[j] * p.radius[j];
-    p.wx[j] -= sj * cx;
-    p.wy[j] -= sj * cy;
-    p.wz[j] -= sj * cz;
-    wall_vn_[w.wall[k]] -= wall_inv_mass_[w.wall[k]] * (dx * n.x + dy * n.y + dz * n.z);
+    const Vec3 wn = walls[w.wall[k]].normal;
+    const double n[3] = {wn.x, wn.y, wn.z};
+    const double dr[3] = {w.rx[k], w.ry[k], w.rz[k]};
+    push_grain(p, w.particle[k], 1.0, n, dr);
+    wall_vn_[w.wall[k]] -= wall_inv_mass_[w.wall[k]] * (dr[0] * n[0] + dr[1] * n[1] + dr[2] * n[2]);
   }
 
   NlgsReport report;
