@@ -143,6 +143,20 @@ std::string scene_keys_markdown() {
     md << "| `" << p.path << "` | " << type << " | " << fallback << " | " << p.unit << " | "
        << describe(p.bound) << " | " << doc << " |\n";
   }
+  md << "\n## Series columns (series.csv)\n\n"
+        "| column | unit | meaning |\n|---|---|---|\n"
+        "| `step`, `time`, `dt` | -, time, time | steps completed, step * dt, the step |\n"
+        "| `iterations`, `residual` | -, - | NLGS sweeps of the last step and its relative impulse change |\n"
+        "| `contacts`, `wall_contacts` | - | grain-grain and grain-wall pairs in the contact solve (gap below the "
+        "search margin), loaded or not |\n"
+        "| `kinetic_energy`, `rotational_energy` | energy | translational plus rotational energy of the grains; "
+        "its rotational part |\n"
+        "| `max_overlap` | length | largest overlap of a solved pair at the end of the step |\n"
+        "| `wall_seconds` | s | wall-clock time since the start of this run (process) |\n"
+        "| `wall.NAME.position` | length | the wall's point projected on its normal (p . n) |\n"
+        "| `wall.NAME.force` | force | normal load the grains put on the wall over the step (> 0 pushing) |\n"
+        "| `stress_xx`, `stress_yy`, `stress_zz` | force/length^2 | Love-Weber stress of the contact network "
+        "(sum of f (x) branch over grain-grain and grain-wall contacts) over the domain volume, compression > 0 |\n";
   return md.str();
 }
 
