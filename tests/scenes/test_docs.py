@@ -19,7 +19,14 @@ def table_keys():
     return keys
 
 
+def key_section(text: str) -> str:
+    """The scene-key table: everything before the first second-level heading (the series
+    columns follow in a table of their own)."""
+    return text.split("\n## ", 1)[0]
+
+
 def documented_keys(text: str):
+    text = key_section(text)
     return re.findall(r"^\| `([^`]+)` \|", text, re.MULTILINE)
 
 
@@ -44,7 +51,7 @@ def test_every_table_key_is_documented():
 def test_docs_rows_are_well_formed():
     # Six cells a row (a '|' inside a cell must be escaped as '\\|', else Markdown splits the row),
     # and every row says its default (a value in backticks), "required", or "-" (optional, none).
-    for line in SCENES_MD.read_text().splitlines():
+    for line in key_section(SCENES_MD.read_text()).splitlines():
         if not line.startswith("| `"):
             continue
         cells = [c.strip() for c in re.split(r"(?<!\\)\|", line.strip()[1:-1])]
