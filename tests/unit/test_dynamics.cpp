@@ -39,6 +39,8 @@ struct InclineCase {
   double alpha_deg, mu;
 };
 
+void PrintTo(const InclineCase& c, std::ostream* os) { *os << c.alpha_deg << "deg_mu" << c.mu; }
+
 class Incline : public ::testing::TestWithParam<InclineCase> {};
 
 TEST_P(Incline, AccelerationMatchesRollingOrSliding) {
@@ -67,7 +69,10 @@ TEST_P(Incline, AccelerationMatchesRollingOrSliding) {
 
 INSTANTIATE_TEST_SUITE_P(TwoAnglesEachRegime, Incline,
                          ::testing::Values(InclineCase{20, 0.3}, InclineCase{40, 0.3},   // tan <= 1.05: rolls
-                                           InclineCase{50, 0.3}, InclineCase{65, 0.3})); // tan > 1.05: slides
+                                           InclineCase{50, 0.3}, InclineCase{65, 0.3}),  // tan > 1.05: slides
+                         [](const ::testing::TestParamInfo<InclineCase>& info) {
+                           return "alpha" + std::to_string(int(info.param.alpha_deg)) + "deg";
+                         });
 
 TEST(Column, ContactForcesCarryTheWeightAbove) {
   std::ostringstream s;
