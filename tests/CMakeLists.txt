@@ -13,7 +13,13 @@ add_test(NAME python_setup COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/setup_venv
 set_tests_properties(python_setup PROPERTIES FIXTURES_SETUP venv)
 add_test(NAME postproc COMMAND ${WETCD_VENV_PYTHON} -m pytest -q postproc/tests
          WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-add_test(NAME scenes COMMAND ${WETCD_VENV_PYTHON} -m pytest -q tests/scenes
-         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-set_tests_properties(postproc scenes PROPERTIES FIXTURES_REQUIRED venv
-                     ENVIRONMENT "WETCD_EXE=$<TARGET_FILE:wetcd>;WETCD_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+set_tests_properties(postproc PROPERTIES FIXTURES_REQUIRED venv)
+# One CTest entry per scene-test file, so that `ctest -j` runs them side by side.
+file(GLOB SCENE_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/scenes/test_*.py)
+foreach(test_file ${SCENE_TESTS})
+  get_filename_component(test_name ${test_file} NAME_WE)
+  add_test(NAME scenes.${test_name} COMMAND ${WETCD_VENV_PYTHON} -m pytest -q ${test_file}
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(scenes.${test_name} PROPERTIES FIXTURES_REQUIRED venv LABELS scenes
+                       ENVIRONMENT "WETCD_EXE=$<TARGET_FILE:wetcd>;WETCD_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endforeach()

@@ -72,6 +72,12 @@ void ContactSolve::run(SimulationState& s) {
 void IntegratePositions::run(SimulationState& s) {
   Particles& p = s.particles;
   const double dt = s.dt;
+  // Check before moving, so that a failure leaves the step's start intact for its checkpoint.
+  double finite = 0;  // stays 0 unless a new coordinate is NaN or infinite
+  for (std::size_t k = 0; k < p.owned; ++k)
+    finite += 0.0 * ((p.x[k] + dt * p.vx[k]) + (p.y[k] + dt * p.vy[k]) + (p.z[k] + dt * p.vz[k]));
+  if (!std::isfinite(finite))
+    throw RuntimeFailure("positions would not be finite after step " + std::to_string(s.step + 1));
   for (std::size_t k = 0; k < p.owned; ++k) {
     p.x[k] = s.domain.wrap(0, p.x[k] + dt * p.vx[k]);
     p.y[k] = s.domain.wrap(1, p.y[k] + dt * p.vy[k]);
