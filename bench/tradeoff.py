@@ -169,6 +169,7 @@ def main() -> int:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    import matplotlib.ticker
     panels = [("mean_iterations", "mean sweeps / step"), ("wall_seconds", "wall time [s]"),
               ("max_overlap_R", "max overlap / R"), ("force_error", "|floor force - weight| / weight")]
     fig, ax = plt.subplots(2, 4, figsize=(16, 7))
@@ -186,6 +187,8 @@ def main() -> int:
                 axx.plot(x, [r[ykey] for r in sel], "o-")
             axx.set_xscale("log")
             axx.set_yscale("log")
+            axx.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
+            axx.yaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
             axx.set_xlabel(xlabel)
             axx.set_ylabel(ylabel)
             axx.grid(True, which="both", alpha=0.3)

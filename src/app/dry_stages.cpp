@@ -37,9 +37,9 @@ void NeighbourSearch::run(SimulationState& s) {
     // the step-start copy follows the particles
     StepStart& b = *start_;
     for (auto* v : {&b.vx, &b.vy, &b.vz, &b.wx, &b.wy, &b.wz}) {
-      std::vector<double> tmp(v->size());
-      for (std::size_t k = 0; k < tmp.size(); ++k) tmp[k] = (*v)[curve_.order()[k]];
-      v->swap(tmp);
+      scratch_.resize(v->size());
+      for (std::size_t k = 0; k < scratch_.size(); ++k) scratch_[k] = (*v)[curve_.order()[k]];
+      v->swap(scratch_);
     }
   }
   // Reach: a fixed fraction of the smallest radius plus twice the distance the fastest body

@@ -48,6 +48,7 @@ class NeighbourSearch : public Stage {
   ContactSet next_;
   WallContactSet next_walls_;
   std::shared_ptr<StepStart> start_;
+  std::vector<double> scratch_;
 };
 
 class ContactSolve : public Stage {
