@@ -230,13 +230,31 @@ Problem random_relabel(const Problem& base, std::uint64_t seed, bool resort, con
   std::shuffle(order.begin(), order.end(), rng);
   q.p.permute(order);  // new k holds old order[k]
   for (std::size_t k = 0; k < n; ++k) new_index[order[k]] = std::uint32_t(k);
-  if (resort) {
-    ContactDetection det(domain);
-    det.reindex(new_index, q.c, q.w);
-  } else {
-    for (std::size_t k = 0; k < q.c.size(); ++k) q.c.i[k] = new_index[q.c.i[k]], q.c.j[k] = new_index[q.c.j[k]];
-    for (std::size_t k = 0; k < q.w.size(); ++k) q.w.particle[k] = new_index[q.w.particle[k]];
+  for (std::size_t k = 0; k < q.c.size(); ++k) {
+    std::uint32_t a = new_index[q.c.i[k]], b = new_index[q.c.j[k]];
+    if (resort && a > b) {  // keep i < j, with the normal and impulse seen from the new i
+      std::swap(a, b);
+      q.c.nx[k] = -q.c.nx[k], q.c.ny[k] = -q.c.ny[k], q.c.nz[k] = -q.c.nz[k];
+      q.c.rx[k] = -q.c.rx[k], q.c.ry[k] = -q.c.ry[k], q.c.rz[k] = -q.c.rz[k];
+    }
+    q.c.i[k] = a, q.c.j[k] = b;
   }
+  for (std::size_t k = 0; k < q.w.size(); ++k) q.w.particle[k] = new_index[q.w.particle[k]];
+  if (resort) {  // contacts re-sorted by (i, j): memory order of their first grain
+    const ContactSet c = q.c;
+    std::vector<std::uint32_t> by(c.size());
+    std::iota(by.begin(), by.end(), 0u);
+    std::sort(by.begin(), by.end(), [&](std::uint32_t x, std::uint32_t y) {
+      return c.i[x] != c.i[y] ? c.i[x] < c.i[y] : c.j[x] < c.j[y];
+    });
+    for (std::size_t k = 0; k < by.size(); ++k) {
+      const std::uint32_t s = by[k];
+      q.c.i[k] = c.i[s], q.c.j[k] = c.j[s], q.c.nx[k] = c.nx[s], q.c.ny[k] = c.ny[s], q.c.nz[k] = c.nz[s];
+      q.c.gap[k] = c.gap[s], q.c.inv_an[k] = c.inv_an[s], q.c.inv_at[k] = c.inv_at[s];
+      q.c.rx[k] = c.rx[s], q.c.ry[k] = c.ry[s], q.c.rz[k] = c.rz[s];
+    }
+  }
+  (void)domain;
   return q;
 }
 

@@ -7,15 +7,62 @@
 
 namespace wetcd {
 
+NeighbourSearch::NeighbourSearch(std::shared_ptr<parallel::Context> ctx, const Domain& domain, double curve_cell,
+                                 double static_margin, double reach_limit)
+    : ctx_(std::move(ctx)),
+      curve_(domain, curve_cell),
+      detection_(domain),
+      search_margin_(static_margin),
+      reach_limit_(reach_limit) {}
+
+void NeighbourSearch::run(SimulationState& s) {
+  Particles& p = s.particles;
+  parallel::Context& ctx = *ctx_;
+  if (ctx.comm.size() > 1 && s.step > 0 && s.step % ctx.rebalance_every == 0) {
+    ctx.last_imbalance = ctx.decomposition.imbalance(p, s.contacts);
+    if (ctx.last_imbalance > ctx.imbalance_threshold) ctx.decomposition.partition(p, s.contacts, false);
+  }
+  // Per-pair state travels keyed by global ids, with the owner of the lower id.
+  if (s.pending_records) {
+    records_.swap(s.pending_contacts);
+    wall_records_.swap(s.pending_wall_contacts);
+    s.pending_contacts.clear();
+    s.pending_wall_contacts.clear();
+    s.pending_records = false;
+  } else {
+    parallel::to_records(p, s.contacts, s.wall_contacts, records_, wall_records_);
+  }
+  ctx.ghosts.migrate(p, ctx.decomposition, records_, wall_records_);
+  if (curve_.compute(p)) p.permute(curve_.order());
+  ctx.ghosts.build(p, ctx.decomposition);
+  parallel::from_records(p, records_, wall_records_, s.contacts, s.wall_contacts);
+
+  // Reach: a fixed margin plus twice the distance the fastest body can travel in one step.
+  double vmax2 = 0;
+  for (std::size_t k = 0; k < p.size(); ++k)
+    vmax2 = std::max(vmax2, p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k] + p.vz[k] * p.vz[k]);
+  double wall_speed = 0;
+  for (const Wall& w : s.walls) wall_speed = std::max(wall_speed, norm(w.velocity));
+  const double speed = ctx.comm.max(std::sqrt(vmax2)) + s.dt * norm(s.gravity) + wall_speed;
+  const double margin = search_margin_ + 2 * s.dt * speed;
+  if (margin > reach_limit_)
+    throw RuntimeFailure("grains move up to " + std::to_string(s.dt * speed) + " in step " +
+                         std::to_string(s.step + 1) + ", more than the ghost layer covers; reduce time.dt");
+  detection_.detect(p, s.walls, margin, s.contacts, s.wall_contacts, next_, next_walls_);
+  std::swap(s.contacts, next_);
+  std::swap(s.wall_contacts, next_walls_);
+}
+
 void PredictFreeVelocities::run(SimulationState& s) {
   Particles& p = s.particles;
   StepStart& b = *start_;
   b.vx = p.vx, b.vy = p.vy, b.vz = p.vz, b.wx = p.wx, b.wy = p.wy, b.wz = p.wz;
   b.walls = s.walls;
-  b.velocities_saved = true;
-  b.impulses_saved = false;
+  b.rx = s.contacts.rx, b.ry = s.contacts.ry, b.rz = s.contacts.rz;
+  b.wrx = s.wall_contacts.rx, b.wry = s.wall_contacts.ry, b.wrz = s.wall_contacts.rz;
+  b.velocities_saved = b.impulses_saved = true;
   const double gx = s.dt * s.gravity.x, gy = s.dt * s.gravity.y, gz = s.dt * s.gravity.z;
-  for (std::size_t k = 0; k < p.owned; ++k) {
+  for (std::size_t k = 0; k < p.size(); ++k) {
     if (p.inv_mass[k] == 0) continue;
     p.vx[k] += gx;
     p.vy[k] += gy;
@@ -25,46 +72,74 @@ void PredictFreeVelocities::run(SimulationState& s) {
     if (w.control == Wall::Control::Stress) w.velocity = w.velocity + (s.dt * w.stress * w.area / w.mass) * w.normal;
 }
 
-NeighbourSearch::NeighbourSearch(const Domain& domain, double curve_cell, double search_margin,
-                                 std::shared_ptr<StepStart> start)
-    : curve_(domain, curve_cell), detection_(domain), search_margin_(search_margin), start_(std::move(start)) {}
-
-void NeighbourSearch::run(SimulationState& s) {
-  Particles& p = s.particles;
-  if (curve_.compute(p)) {
-    p.permute(curve_.order());
-    detection_.reindex(curve_.new_index(), s.contacts, s.wall_contacts);
-    // the step-start copy follows the particles
-    StepStart& b = *start_;
-    for (auto* v : {&b.vx, &b.vy, &b.vz, &b.wx, &b.wy, &b.wz}) {
-      scratch_.resize(v->size());
-      for (std::size_t k = 0; k < scratch_.size(); ++k) scratch_[k] = (*v)[curve_.order()[k]];
-      v->swap(scratch_);
-    }
-  }
-  // Reach: a fixed fraction of the smallest radius plus twice the distance the fastest body
-  // can travel in one step at its free velocity.
-  double rmin = INFINITY, vmax2 = 0;
-  for (std::size_t k = 0; k < p.size(); ++k) {
-    rmin = std::min(rmin, p.radius[k]);
-    vmax2 = std::max(vmax2, p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k] + p.vz[k] * p.vz[k]);
-  }
-  double wall_speed = 0;
-  for (const Wall& w : s.walls) wall_speed = std::max(wall_speed, norm(w.velocity));
-  const double margin = search_margin_ * rmin + 2 * s.dt * (std::sqrt(vmax2) + wall_speed);
-  detection_.detect(p, s.walls, margin, s.contacts, s.wall_contacts, next_, next_walls_);
-  std::swap(s.contacts, next_);
-  std::swap(s.wall_contacts, next_walls_);
-  StepStart& b = *start_;
-  b.rx = s.contacts.rx, b.ry = s.contacts.ry, b.rz = s.contacts.rz;
-  b.wrx = s.wall_contacts.rx, b.wry = s.wall_contacts.ry, b.wrz = s.wall_contacts.rz;
-  b.impulses_saved = true;
+void ContactSolve::reduce_walls(std::vector<double>& vn) {
+  // A wall is one body shared by every rank: its changes are averaged like a grain's copies.
+  std::vector<double> delta(vn.size());
+  for (std::size_t k = 0; k < vn.size(); ++k) delta[k] = vn[k] - wall_vn_start_[k];
+  ctx_->comm.sum(delta);
+  for (std::size_t k = 0; k < vn.size(); ++k) vn[k] = wall_vn_start_[k] + delta[k] / wall_copies_[k];
 }
 
 void ContactSolve::run(SimulationState& s) {
-  s.last_solve = solver_.solve(s.particles, s.walls, s.contacts, s.wall_contacts, prm_, s.step);
-  s.contact_updates += s.last_solve.contact_updates;
-  if (!std::isfinite(s.last_solve.residual))
+  Particles& p = s.particles;
+  parallel::Communicator& comm = ctx_->comm;
+  parallel::GhostLayer& ghosts = ctx_->ghosts;
+  const bool across_ranks = comm.size() > 1;
+  NlgsReport report;
+  std::vector<double> true_wall_mass;
+  if (across_ranks) {
+    // mass splitting of grains and walls whose contacts lie on several ranks
+    ghosts.split_masses(p, s.contacts, s.wall_contacts);
+    wall_copies_.assign(s.walls.size(), 0.0);
+    for (std::size_t k = 0; k < s.wall_contacts.size(); ++k) wall_copies_[s.wall_contacts.wall[k]] = 1.0;
+    comm.sum(wall_copies_);
+    for (std::size_t k = 0; k < s.walls.size(); ++k) {
+      wall_copies_[k] = std::max(1.0, wall_copies_[k]);
+      true_wall_mass.push_back(s.walls[k].mass);
+      s.walls[k].mass /= wall_copies_[k];
+    }
+    compute_delassus(p, s.walls, s.contacts, s.wall_contacts);
+    ghosts.remember_velocities(p);
+    wall_vn_start_.clear();
+    for (const Wall& w : s.walls) wall_vn_start_.push_back(dot(w.velocity, w.normal));
+  }
+  solver_.begin(p, s.walls, s.contacts, s.wall_contacts);
+  if (across_ranks) {
+    ghosts.reduce_and_refresh(p);
+    reduce_walls(solver_.wall_normal_velocity());
+  }
+  const std::uint64_t local = s.contacts.size() + s.wall_contacts.size();
+  if (comm.sum(local) == 0) report.converged = true;
+  for (std::uint64_t it = 1; it <= prm_.max_iterations && !report.converged; ++it) {
+    if (across_ranks) {
+      ghosts.remember_velocities(p);
+      wall_vn_start_ = solver_.wall_normal_velocity();
+    }
+    const SweepSums local_sums = solver_.sweep(p, s.walls, s.contacts, s.wall_contacts, prm_, s.step, it);
+    double sums[2] = {local_sums.change, local_sums.total};
+    if (across_ranks) {
+      ghosts.reduce_and_refresh(p);
+      reduce_walls(solver_.wall_normal_velocity());
+      comm.sum(sums);
+    }
+    report.iterations = it;
+    report.contact_updates += local;
+    report.residual = sums[1] > 0 ? sums[0] / sums[1] : 0.0;
+    if (!(report.residual == report.residual)) break;
+    report.converged = report.residual <= prm_.tolerance;
+  }
+  solver_.finish(s.walls, s.wall_contacts, prm_.dt);
+  if (across_ranks) {
+    ghosts.restore_masses(p);
+    for (std::size_t k = 0; k < s.walls.size(); ++k) s.walls[k].mass = true_wall_mass[k];
+    std::vector<double> forces;
+    for (const Wall& w : s.walls) forces.insert(forces.end(), {w.force.x, w.force.y, w.force.z});
+    comm.sum(forces);
+    for (std::size_t k = 0; k < s.walls.size(); ++k) s.walls[k].force = {forces[3 * k], forces[3 * k + 1], forces[3 * k + 2]};
+  }
+  s.last_solve = report;
+  s.contact_updates += report.contact_updates;
+  if (!std::isfinite(report.residual))
     throw RuntimeFailure("contact solve broke down at step " + std::to_string(s.step + 1) +
                          " (the impulse residual is not a number)");
 }
@@ -76,28 +151,30 @@ void IntegratePositions::run(SimulationState& s) {
   double finite = 0;  // stays 0 unless a new coordinate is NaN or infinite
   for (std::size_t k = 0; k < p.owned; ++k)
     finite += 0.0 * ((p.x[k] + dt * p.vx[k]) + (p.y[k] + dt * p.vy[k]) + (p.z[k] + dt * p.vz[k]));
-  if (!std::isfinite(finite))
+  if (ctx_->comm.any(!std::isfinite(finite)))
     throw RuntimeFailure("positions would not be finite after step " + std::to_string(s.step + 1));
-  for (std::size_t k = 0; k < p.owned; ++k) {
+  // Ghosts move too (the same arithmetic as on their owners), so that the overlap measure
+  // below sees every pair at its new positions.
+  for (std::size_t k = 0; k < p.size(); ++k) {
     p.x[k] = s.domain.wrap(0, p.x[k] + dt * p.vx[k]);
     p.y[k] = s.domain.wrap(1, p.y[k] + dt * p.vy[k]);
     p.z[k] = s.domain.wrap(2, p.z[k] + dt * p.vz[k]);
   }
   for (Wall& w : s.walls) w.point = w.point + dt * w.velocity;
   s.max_overlap = detection_.max_overlap(p, s.walls, s.contacts, s.wall_contacts);
-  if (!std::isfinite(s.max_overlap))
-    throw RuntimeFailure("positions are not finite after step " + std::to_string(s.step + 1));
 }
 
 void add_dry_stages(Pipeline& pipeline, const scene::Scene& scene, const SimulationState& state,
-                    std::shared_ptr<StepStart> start) {
+                    std::shared_ptr<parallel::Context> ctx, std::shared_ptr<StepStart> start, double rmax,
+                    double reach_limit) {
   bool moves = !scene.fixed;
   for (const Wall& w : state.walls) moves = moves || w.control == Wall::Control::Stress || norm(w.velocity) > 0;
   if (!moves) return;
-  double rmax = 0;
-  for (double r : state.particles.radius) rmax = std::max(rmax, r);
+  double rmin = INFINITY;
+  for (double r : state.particles.radius) rmin = std::min(rmin, r);
+  rmin = -ctx->comm.max(-rmin);
+  pipeline.add(std::make_unique<NeighbourSearch>(ctx, state.domain, 2 * rmax, scene.search_margin * rmin, reach_limit));
   pipeline.add(std::make_unique<PredictFreeVelocities>(start));
-  pipeline.add(std::make_unique<NeighbourSearch>(state.domain, 2 * rmax, scene.search_margin, start));
   NlgsParameters prm;
   prm.dt = scene.dt;
   prm.friction = scene.friction;
@@ -105,8 +182,8 @@ void add_dry_stages(Pipeline& pipeline, const scene::Scene& scene, const Simulat
   prm.max_iterations = scene.solver.max_iterations;
   prm.seed = scene.solver.seed;
   prm.block_size = scene.solver.block_size;
-  pipeline.add(std::make_unique<ContactSolve>(prm));
-  pipeline.add(std::make_unique<IntegratePositions>(state.domain));
+  pipeline.add(std::make_unique<ContactSolve>(ctx, prm));
+  pipeline.add(std::make_unique<IntegratePositions>(ctx, state.domain));
 }
 
 }  // namespace wetcd

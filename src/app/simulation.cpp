@@ -69,9 +69,6 @@ Simulation::Simulation(scene::Scene scene, RunOptions options, MPI_Comm comm)
     : scene_(std::move(scene)), options_(std::move(options)), comm_(comm) {
   MPI_Comm_rank(comm_, &rank_);
   MPI_Comm_size(comm_, &ranks_);
-  if (ranks_ != 1)
-    throw InputError("wetcd runs a scene on one rank in this version (the decomposition across ranks is not "
-                     "implemented yet); got " + std::to_string(ranks_) + " ranks");
   if (options_.output_dir.empty()) options_.output_dir = (fs::path("out") / scene_.name).string();
   state_.domain = make_domain(scene_);
   state_.gravity = scene_.gravity;
@@ -95,8 +92,41 @@ Simulation::Simulation(scene::Scene scene, RunOptions options, MPI_Comm comm)
     }
   }
   validate_initial_state();
+  // Bins of the decomposition: the interaction range plus a skin of one largest radius, the
+  // most a grain may travel (relative to a neighbour) in one step.
+  double rmin = INFINITY, rmax = 0;
+  for (double r : state_.particles.radius) rmin = std::min(rmin, r), rmax = std::max(rmax, r);
+  const double skin = rmax;
+  const double bin_edge = 2 * rmax + scene_.search_margin * rmin + skin;
+  ctx_ = std::make_shared<parallel::Context>(comm_, state_.domain, bin_edge);
+  ctx_->imbalance_threshold = scene_.imbalance_threshold;
+  ctx_->rebalance_every = scene_.rebalance_every;
+  distribute();
   step_start_ = std::make_shared<StepStart>();
-  add_dry_stages(pipeline_, scene_, state_, step_start_);
+  add_dry_stages(pipeline_, scene_, state_, ctx_, step_start_, rmax, bin_edge - 2 * rmax);
+}
+
+void Simulation::distribute() {
+  // Every rank built or read the same particles; the decomposition (METIS) picks each rank's.
+  Particles& p = state_.particles;
+  ctx_->decomposition.partition(p, ContactSet{}, true);
+  if (ranks_ == 1) return;
+  Particles mine;
+  for (std::size_t k = 0; k < p.size(); ++k)
+    if (ctx_->decomposition.owner_of(p, k) == rank_) parallel::append(mine, parallel::pack(p, k));
+  mine.owned = mine.size();
+  std::vector<std::uint64_t> ids(mine.id);
+  std::sort(ids.begin(), ids.end());
+  auto owned = [&](std::uint64_t id) { return std::binary_search(ids.begin(), ids.end(), id); };
+  std::vector<parallel::ContactRecord> contacts;
+  for (const auto& r : state_.pending_contacts)
+    if (owned(r.lo)) contacts.push_back(r);
+  std::vector<parallel::WallContactRecord> walls;
+  for (const auto& r : state_.pending_wall_contacts)
+    if (owned(r.particle)) walls.push_back(r);
+  state_.pending_contacts.swap(contacts);
+  state_.pending_wall_contacts.swap(walls);
+  p = std::move(mine);
 }
 
 void Simulation::build_particles() {
@@ -132,7 +162,7 @@ void Simulation::restore(const io::StateRecord& r) {
   const std::string& f = options_.restart;
   if (r.scene_hash != scene_.physics_hash)
     throw InputError(f + ": checkpoint of another scene (its physics keys differ from " + scene_.file +
-                     "; only time, output and solver keys may change on restart)");
+                     "; only time, output, solver and parallel keys may change on restart)");
   if (r.step > scene_.steps)
     throw InputError(f + ": checkpoint at step " + std::to_string(r.step) + " lies beyond the scene's last step " +
                      std::to_string(scene_.steps));
@@ -162,35 +192,30 @@ void Simulation::restore(const io::StateRecord& r) {
     p.inv_mass[k] = scene_.fixed ? 0.0 : 1.0 / m;
     p.inv_inertia[k] = scene_.fixed ? 0.0 : 1.0 / (0.4 * m * rad * rad);
   }
-  auto local = [&](std::uint64_t id) -> std::uint32_t {
-    const auto it = std::lower_bound(r.id.begin(), r.id.end(), id);
-    if (it == r.id.end() || *it != id)
+  auto known = [&](std::uint64_t id) {
+    if (!std::binary_search(r.id.begin(), r.id.end(), id))
       throw InputError(f + ": a contact names particle id " + std::to_string(id) + ", which the checkpoint lacks");
-    return std::uint32_t(it - r.id.begin());
   };
-  ContactSet& c = state_.contacts;
   const std::size_t m = r.contact_ids.size() / 2;
-  c.resize(m);
+  state_.pending_contacts.resize(m);
   for (std::size_t k = 0; k < m; ++k) {
-    c.i[k] = local(r.contact_ids[2 * k]);
-    c.j[k] = local(r.contact_ids[2 * k + 1]);
-    c.nx[k] = c.ny[k] = c.nz[k] = c.gap[k] = c.inv_an[k] = c.inv_at[k] = 0;
-    c.rx[k] = r.contact_impulse[3 * k];
-    c.ry[k] = r.contact_impulse[3 * k + 1];
-    c.rz[k] = r.contact_impulse[3 * k + 2];
+    const std::uint64_t lo = r.contact_ids[2 * k], hi = r.contact_ids[2 * k + 1];
+    known(lo);
+    known(hi);
+    if (!(lo < hi)) throw InputError(f + ": contact " + std::to_string(k) + " is not ordered by ids");
+    state_.pending_contacts[k] = {lo, hi, r.contact_impulse[3 * k], r.contact_impulse[3 * k + 1],
+                                  r.contact_impulse[3 * k + 2]};
   }
-  WallContactSet& w = state_.wall_contacts;
   const std::size_t mw = r.wall_contact_particle.size();
-  w.resize(mw);
+  state_.pending_wall_contacts.resize(mw);
   for (std::size_t k = 0; k < mw; ++k) {
-    w.particle[k] = local(r.wall_contact_particle[k]);
-    w.wall[k] = r.wall_contact_wall[k];
-    if (w.wall[k] >= state_.walls.size()) throw InputError(f + ": a wall contact names a wall that does not exist");
-    w.gap[k] = w.inv_an[k] = w.inv_at[k] = 0;
-    w.rx[k] = r.wall_contact_impulse[3 * k];
-    w.ry[k] = r.wall_contact_impulse[3 * k + 1];
-    w.rz[k] = r.wall_contact_impulse[3 * k + 2];
+    known(r.wall_contact_particle[k]);
+    if (r.wall_contact_wall[k] >= state_.walls.size())
+      throw InputError(f + ": a wall contact names a wall that does not exist");
+    state_.pending_wall_contacts[k] = {r.wall_contact_particle[k], r.wall_contact_wall[k], r.wall_contact_impulse[3 * k],
+                                       r.wall_contact_impulse[3 * k + 1], r.wall_contact_impulse[3 * k + 2]};
   }
+  state_.pending_records = true;
   for (std::size_t k = 0; k < state_.walls.size(); ++k) {
     Wall& wall = state_.walls[k];
     if (r.wall_name[k] != wall.name)
@@ -240,7 +265,7 @@ double Simulation::rotational_energy() const {
   double e = 0;
   for (std::size_t k = 0; k < p.owned; ++k)
     if (p.inv_inertia[k] != 0) e += 0.5 * (p.wx[k] * p.wx[k] + p.wy[k] * p.wy[k] + p.wz[k] * p.wz[k]) / p.inv_inertia[k];
-  return e;
+  return ctx_->comm.sum(e);
 }
 
 double Simulation::kinetic_energy() const {
@@ -248,33 +273,35 @@ double Simulation::kinetic_energy() const {
   double e = 0;
   for (std::size_t k = 0; k < p.owned; ++k)
     if (p.inv_mass[k] != 0) e += 0.5 * (p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k] + p.vz[k] * p.vz[k]) / p.inv_mass[k];
-  return e + rotational_energy();
+  return ctx_->comm.sum(e) + rotational_energy();
 }
 
 Vec3 Simulation::stress_diagonal() const {
   const Particles& p = state_.particles;
   const ContactSet& c = state_.contacts;
-  Vec3 s;
+  double s[3] = {0, 0, 0};
   for (std::size_t k = 0; k < c.size(); ++k) {
     const double l = p.radius[c.i[k]] + p.radius[c.j[k]] + c.gap[k];  // branch length centre to centre
-    s.x += c.rx[k] * c.nx[k] * l;
-    s.y += c.ry[k] * c.ny[k] * l;
-    s.z += c.rz[k] * c.nz[k] * l;
+    s[0] += c.rx[k] * c.nx[k] * l;
+    s[1] += c.ry[k] * c.ny[k] * l;
+    s[2] += c.rz[k] * c.nz[k] * l;
   }
   const WallContactSet& w = state_.wall_contacts;
   for (std::size_t k = 0; k < w.size(); ++k) {
     const Vec3 n = state_.walls[w.wall[k]].normal;
     const double l = p.radius[w.particle[k]];  // contact point to centre
-    s.x += w.rx[k] * n.x * l;
-    s.y += w.ry[k] * n.y * l;
-    s.z += w.rz[k] * n.z * l;
+    s[0] += w.rx[k] * n.x * l;
+    s[1] += w.ry[k] * n.y * l;
+    s[2] += w.rz[k] * n.z * l;
   }
-  return (1.0 / (state_.dt * state_.domain.volume())) * s;
+  ctx_->comm.sum(s);
+  const double scale = 1.0 / (state_.dt * state_.domain.volume());
+  return {scale * s[0], scale * s[1], scale * s[2]};
 }
 
 std::vector<std::string> Simulation::series_columns() const {
   std::vector<std::string> c = {"step", "time", "dt", "iterations", "residual", "contacts", "wall_contacts",
-                                "kinetic_energy", "rotational_energy", "max_overlap", "wall_seconds"};
+                                "kinetic_energy", "rotational_energy", "max_overlap", "imbalance", "migrated", "wall_seconds"};
   for (const Wall& w : state_.walls) {
     c.push_back("wall." + w.name + ".position");
     c.push_back("wall." + w.name + ".force");
@@ -284,20 +311,23 @@ std::vector<std::string> Simulation::series_columns() const {
 }
 
 std::vector<double> Simulation::series_row(double wall_seconds) const {
+  const parallel::Communicator& comm = ctx_->comm;
   std::vector<double> v = {double(state_.step),
                            state_.time(),
                            state_.dt,
                            double(state_.last_solve.iterations),
                            state_.last_solve.residual,
-                           double(state_.contacts.size()),
-                           double(state_.wall_contacts.size()),
+                           double(comm.sum(std::uint64_t(state_.contacts.size()))),
+                           double(comm.sum(std::uint64_t(state_.wall_contacts.size()))),
                            kinetic_energy(),
                            rotational_energy(),
-                           state_.max_overlap,
+                           comm.max(state_.max_overlap),
+                           ctx_->decomposition.imbalance(state_.particles, state_.contacts),
+                           double(comm.sum(ctx_->ghosts.migrated())),
                            wall_seconds};
   for (const Wall& w : state_.walls) {
     v.push_back(w.normal_position());
-    v.push_back(0.0 - dot(w.force, w.normal));  // (0 - x: no negative zero) compressive load the grains put on the wall
+    v.push_back(0.0 - dot(w.force, w.normal));  // (0 - x: no negative zero) compressive load on the wall
   }
   const Vec3 s = stress_diagonal();
   v.push_back(s.x);
@@ -308,7 +338,51 @@ std::vector<double> Simulation::series_row(double wall_seconds) const {
 
 io::StateRecord Simulation::record(bool from_step_start) const {
   const Particles& p = state_.particles;
+  const parallel::Communicator& comm = ctx_->comm;
+  const int P = comm.size();
   const std::size_t n = p.owned;
+  const std::uint64_t total = comm.sum(std::uint64_t(n));
+  // The rows of a file are in global id order; rank r writes ids [r N / P, (r+1) N / P).
+  auto target = [&](std::uint64_t id) {
+    return total == 0 ? 0 : int(std::min<std::uint64_t>(P - 1, (unsigned __int128)id * P / total));
+  };
+  const StepStart* b = from_step_start && step_start_ && step_start_->velocities_saved ? step_start_.get() : nullptr;
+  const StepStart* bi = b && b->impulses_saved ? b : nullptr;
+  std::vector<std::vector<parallel::ParticleRecord>> out(P);
+  for (std::size_t k = 0; k < n; ++k) {
+    parallel::ParticleRecord r = parallel::pack(p, k);
+    if (b) r.vx = b->vx[k], r.vy = b->vy[k], r.vz = b->vz[k], r.wx = b->wx[k], r.wy = b->wy[k], r.wz = b->wz[k];
+    out[target(r.id)].push_back(r);
+  }
+  std::vector<std::vector<parallel::ContactRecord>> out_contacts(P);
+  const ContactSet& c = state_.contacts;
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    const std::uint64_t a = p.id[c.i[k]], bb = p.id[c.j[k]];
+    const double sign = a < bb ? 1.0 : -1.0;
+    const double rx = bi ? bi->rx[k] : c.rx[k], ry = bi ? bi->ry[k] : c.ry[k], rz = bi ? bi->rz[k] : c.rz[k];
+    const parallel::ContactRecord rec{std::min(a, bb), std::max(a, bb), sign * rx, sign * ry, sign * rz};
+    out_contacts[target(rec.lo)].push_back(rec);
+  }
+  std::vector<std::vector<parallel::WallContactRecord>> out_walls(P);
+  const WallContactSet& w = state_.wall_contacts;
+  for (std::size_t k = 0; k < w.size(); ++k) {
+    const parallel::WallContactRecord rec{p.id[w.particle[k]], w.wall[k], bi ? bi->wrx[k] : w.rx[k],
+                                          bi ? bi->wry[k] : w.ry[k], bi ? bi->wrz[k] : w.rz[k]};
+    out_walls[target(rec.particle)].push_back(rec);
+  }
+  std::vector<parallel::ParticleRecord> particles;
+  for (const auto& part : comm.exchange(out)) particles.insert(particles.end(), part.begin(), part.end());
+  std::vector<parallel::ContactRecord> contacts;
+  for (const auto& part : comm.exchange(out_contacts)) contacts.insert(contacts.end(), part.begin(), part.end());
+  std::vector<parallel::WallContactRecord> wall_contacts;
+  for (const auto& part : comm.exchange(out_walls)) wall_contacts.insert(wall_contacts.end(), part.begin(), part.end());
+  std::sort(particles.begin(), particles.end(), [](const auto& x, const auto& y) { return x.id < y.id; });
+  std::sort(contacts.begin(), contacts.end(),
+            [](const auto& x, const auto& y) { return x.lo != y.lo ? x.lo < y.lo : x.hi < y.hi; });
+  std::sort(wall_contacts.begin(), wall_contacts.end(), [](const auto& x, const auto& y) {
+    return x.particle != y.particle ? x.particle < y.particle : x.wall < y.wall;
+  });
+
   io::StateRecord r;
   r.step = state_.step;
   r.time = state_.time();
@@ -316,68 +390,30 @@ io::StateRecord Simulation::record(bool from_step_start) const {
   r.ranks = ranks_;
   r.scene_hash = scene_.physics_hash;
   r.scene_name = scene_.name;
-  std::vector<std::uint32_t> by_id(n);
-  std::iota(by_id.begin(), by_id.end(), 0u);
-  std::sort(by_id.begin(), by_id.end(), [&](std::uint32_t a, std::uint32_t b) { return p.id[a] < p.id[b]; });
-  const StepStart* b = from_step_start && step_start_ && step_start_->velocities_saved ? step_start_.get() : nullptr;
-  const StepStart* bi = b && b->impulses_saved ? b : nullptr;
-  r.id.resize(n);
-  r.radius.resize(n);
-  r.position.resize(3 * n);
-  r.velocity.resize(3 * n);
-  r.angular_velocity.resize(3 * n);
-  for (std::size_t k = 0; k < n; ++k) {
-    const std::uint32_t s = by_id[k];
-    r.id[k] = p.id[s];
-    r.radius[k] = p.radius[s];
-    r.position[3 * k] = p.x[s], r.position[3 * k + 1] = p.y[s], r.position[3 * k + 2] = p.z[s];
-    if (b) {
-      r.velocity[3 * k] = b->vx[s], r.velocity[3 * k + 1] = b->vy[s], r.velocity[3 * k + 2] = b->vz[s];
-      r.angular_velocity[3 * k] = b->wx[s], r.angular_velocity[3 * k + 1] = b->wy[s],
-                          r.angular_velocity[3 * k + 2] = b->wz[s];
-    } else {
-      r.velocity[3 * k] = p.vx[s], r.velocity[3 * k + 1] = p.vy[s], r.velocity[3 * k + 2] = p.vz[s];
-      r.angular_velocity[3 * k] = p.wx[s], r.angular_velocity[3 * k + 1] = p.wy[s],
-                          r.angular_velocity[3 * k + 2] = p.wz[s];
-    }
+  for (const auto& q : particles) {
+    r.id.push_back(q.id);
+    r.radius.push_back(q.radius);
+    r.position.insert(r.position.end(), {q.x, q.y, q.z});
+    r.velocity.insert(r.velocity.end(), {q.vx, q.vy, q.vz});
+    r.angular_velocity.insert(r.angular_velocity.end(), {q.wx, q.wy, q.wz});
   }
-  // Contacts as (lower id, higher id), impulse of the lower on the higher, sorted by ids.
-  const ContactSet& c = state_.contacts;
-  std::vector<std::uint32_t> order(c.size());
-  std::iota(order.begin(), order.end(), 0u);
-  auto lo = [&](std::uint32_t k) { return std::min(p.id[c.i[k]], p.id[c.j[k]]); };
-  auto hi = [&](std::uint32_t k) { return std::max(p.id[c.i[k]], p.id[c.j[k]]); };
-  std::sort(order.begin(), order.end(),
-            [&](std::uint32_t a, std::uint32_t bb) { return lo(a) != lo(bb) ? lo(a) < lo(bb) : hi(a) < hi(bb); });
-  for (const std::uint32_t k : order) {
-    const double sign = p.id[c.i[k]] < p.id[c.j[k]] ? 1.0 : -1.0;
-    r.contact_ids.push_back(lo(k));
-    r.contact_ids.push_back(hi(k));
-    r.contact_impulse.push_back(sign * (bi ? bi->rx[k] : c.rx[k]));
-    r.contact_impulse.push_back(sign * (bi ? bi->ry[k] : c.ry[k]));
-    r.contact_impulse.push_back(sign * (bi ? bi->rz[k] : c.rz[k]));
+  for (const auto& q : contacts) {
+    r.contact_ids.insert(r.contact_ids.end(), {q.lo, q.hi});
+    r.contact_impulse.insert(r.contact_impulse.end(), {q.rx, q.ry, q.rz});
   }
-  const WallContactSet& w = state_.wall_contacts;
-  order.resize(w.size());
-  std::iota(order.begin(), order.end(), 0u);
-  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t bb) {
-    return p.id[w.particle[a]] != p.id[w.particle[bb]] ? p.id[w.particle[a]] < p.id[w.particle[bb]]
-                                                       : w.wall[a] < w.wall[bb];
-  });
-  for (const std::uint32_t k : order) {
-    r.wall_contact_particle.push_back(p.id[w.particle[k]]);
-    r.wall_contact_wall.push_back(w.wall[k]);
-    r.wall_contact_impulse.push_back(bi ? bi->wrx[k] : w.rx[k]);
-    r.wall_contact_impulse.push_back(bi ? bi->wry[k] : w.ry[k]);
-    r.wall_contact_impulse.push_back(bi ? bi->wrz[k] : w.rz[k]);
+  for (const auto& q : wall_contacts) {
+    r.wall_contact_particle.push_back(q.particle);
+    r.wall_contact_wall.push_back(q.wall);
+    r.wall_contact_impulse.insert(r.wall_contact_impulse.end(), {q.rx, q.ry, q.rz});
   }
-  const std::vector<Wall>& walls = b ? b->walls : state_.walls;
-  for (const Wall& wall : walls) {
-    r.wall_name.push_back(wall.name);
-    for (int a = 0; a < 3; ++a) {
-      r.wall_position.push_back(wall.point[a]);
-      r.wall_velocity.push_back(wall.velocity[a]);
-      r.wall_force.push_back(wall.force[a]);
+  if (rank_ == 0) {  // the walls are the same on every rank; rank 0 writes them
+    for (const Wall& wall : b ? b->walls : state_.walls) {
+      r.wall_name.push_back(wall.name);
+      for (int a = 0; a < 3; ++a) {
+        r.wall_position.push_back(wall.point[a]);
+        r.wall_velocity.push_back(wall.velocity[a]);
+        r.wall_force.push_back(wall.force[a]);
+      }
     }
   }
   return r;
@@ -389,58 +425,76 @@ void Simulation::write_checkpoint(bool from_step_start) {
 
 void Simulation::write_snapshot() {
   const std::string path = numbered(options_.output_dir, "snap", state_.step);
-  io::write_state_file(path, record(), comm_, false);
+  const io::StateRecord r = record();
+  io::write_state_file(path, r, comm_, false);
   const std::string file = fs::path(path).filename().string();
   snapshots_.erase(std::remove_if(snapshots_.begin(), snapshots_.end(),
                                   [&](const io::XdmfEntry& e) { return e.h5_file == file; }),
                    snapshots_.end());
-  snapshots_.push_back({file, state_.time(), state_.particles.owned});
+  snapshots_.push_back({file, state_.time(), std::size_t(ctx_->comm.sum(std::uint64_t(r.id.size())))});
   if (rank_ == 0) io::write_xdmf_series((fs::path(options_.output_dir) / "snapshots.xdmf").string(), snapshots_);
 }
 
 void Simulation::write_profile() const {
+  const std::uint64_t updates = ctx_->comm.sum(state_.contact_updates);
   if (rank_ != 0) return;
   io::write_profile_json((fs::path(options_.output_dir) / "profile.json").string(), ranks_,
-                         state_.step - first_step_, state_.contact_updates, pipeline_.timings());
+                         state_.step - first_step_, updates, pipeline_.timings());
 }
 
-void Simulation::progress_line(double wall_seconds) const {
+void Simulation::progress_line(const std::vector<double>& row, double wall_seconds) const {
   if (!options_.progress || rank_ != 0) return;
   const double done = double(state_.step) / double(scene_.steps);
   const double per_step = wall_seconds / double(std::max<std::uint64_t>(1, state_.step - first_step_));
   std::printf("step %" PRIu64 "/%" PRIu64 " (%5.1f%%) t=%.6g iterations=%" PRIu64
-              " residual=%.2e contacts=%zu ETA %.0f s\n",
+              " residual=%.2e contacts=%.0f ETA %.0f s\n",
               state_.step, scene_.steps, 100 * done, state_.time(), state_.last_solve.iterations,
-              state_.last_solve.residual, state_.contacts.size() + state_.wall_contacts.size(),
-              per_step * double(scene_.steps - state_.step));
+              state_.last_solve.residual, row[5] + row[6], per_step * double(scene_.steps - state_.step));
   std::fflush(stdout);
 }
 
 int Simulation::run() {
   started_ = std::chrono::steady_clock::now();
+  const parallel::Communicator& comm = ctx_->comm;
   const std::string& dir = options_.output_dir;
   const std::string series_path = (fs::path(dir) / "series.csv").string();
+  // Rank 0 writes the text files; what it finds wrong is an error on every rank.
   std::unique_ptr<io::SeriesWriter> series;
-  if (!options_.restart.empty() && fs::exists(series_path)) {
-    // Continue the series of the interrupted run: rows past the restart step are dropped.
-    // Checked before anything is written, since a wrong header is bad input.
-    series = std::make_unique<io::SeriesWriter>(series_path, series_columns(), io::SeriesWriter::RestartFrom{state_.step});
+  const bool continue_series = comm.any(rank_ == 0 && !options_.restart.empty() && fs::exists(series_path));
+  std::string problem;
+  if (rank_ == 0) {
+    try {
+      if (continue_series) {
+        // Rows past the restart step are dropped; a wrong header is bad input.
+        series = std::make_unique<io::SeriesWriter>(series_path, series_columns(),
+                                                    io::SeriesWriter::RestartFrom{state_.step});
+      } else {
+        fs::create_directories(dir);
+        series = std::make_unique<io::SeriesWriter>(series_path, series_columns());
+      }
+    } catch (const InputError& e) {
+      problem = e.what();
+    }
+  }
+  if (comm.any(!problem.empty())) throw InputError(problem.empty() ? "see rank 0" : problem);
+  if (continue_series) {
+    // The snapshots the restarted run keeps in its XDMF: those up to the restart step.
+    std::vector<std::string> names;
     for (const auto& e : fs::directory_iterator(dir)) {
       const std::string name = e.path().filename().string();
-      if (name.size() != 16 || name.rfind("snap_", 0) != 0 || e.path().extension() != ".h5") continue;
-      const std::uint64_t s = std::stoull(name.substr(5, 8));
-      if (s > state_.step) continue;
-      const io::StateRecord r = io::read_state_file(e.path().string(), comm_);
+      if (name.size() == 16 && name.rfind("snap_", 0) == 0 && e.path().extension() == ".h5" &&
+          std::stoull(name.substr(5, 8)) <= state_.step)
+        names.push_back(name);
+    }
+    std::sort(names.begin(), names.end());
+    for (const auto& name : names) {
+      const io::StateRecord r = io::read_state_file((fs::path(dir) / name).string(), comm_);
       snapshots_.push_back({name, r.time, r.id.size()});
     }
-    std::sort(snapshots_.begin(), snapshots_.end(),
-              [](const io::XdmfEntry& a, const io::XdmfEntry& b) { return a.h5_file < b.h5_file; });
-  } else {
-    fs::create_directories(dir);
-    series = std::make_unique<io::SeriesWriter>(series_path, series_columns());
-    series->append(series_row(0.0));
   }
+  const std::vector<double> first_row = series_row(0.0);
   if (rank_ == 0) {
+    if (!continue_series) series->append(first_row);
     const std::string path = (fs::path(dir) / "scene.resolved.yaml").string();
     {
       std::ofstream out(path + ".tmp");
@@ -454,12 +508,11 @@ int Simulation::run() {
   auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count(); };
   const auto& out = scene_.output;
   while (state_.step < scene_.steps) {
-    if (g_stop_signal) {
+    if (comm.any(g_stop_signal != 0)) {
       write_checkpoint(false);
       write_profile();
       if (rank_ == 0)
-        std::fprintf(stderr, "wetcd: stopped by signal %d at step %" PRIu64 "; checkpoint written\n",
-                     int(g_stop_signal), state_.step);
+        std::fprintf(stderr, "wetcd: stopped by a signal at step %" PRIu64 "; checkpoint written\n", state_.step);
       return kStoppedBySignal;
     }
     try {
@@ -476,8 +529,9 @@ int Simulation::run() {
     const bool last = s == scene_.steps;
     if (s % out.every == 0 || last) {
       const double t = seconds();
-      series->append(series_row(t));
-      progress_line(t);
+      const std::vector<double> row = series_row(t);
+      if (rank_ == 0) series->append(row);
+      progress_line(row, t);
     }
     if ((out.snapshot_every && s % out.snapshot_every == 0) || last) write_snapshot();
     if ((out.checkpoint_every && s % out.checkpoint_every == 0) || last) write_checkpoint(false);

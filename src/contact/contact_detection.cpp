@@ -8,6 +8,21 @@
 
 namespace wetcd {
 
+void compute_delassus(const Particles& p, const std::vector<Wall>& walls, ContactSet& c, WallContactSet& w) {
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    const std::uint32_t i = c.i[k], j = c.j[k];
+    const double an = p.inv_mass[i] + p.inv_mass[j];
+    const double at = an + p.radius[i] * p.radius[i] * p.inv_inertia[i] + p.radius[j] * p.radius[j] * p.inv_inertia[j];
+    c.inv_an[k] = 1.0 / an;
+    c.inv_at[k] = 1.0 / at;
+  }
+  for (std::size_t k = 0; k < w.size(); ++k) {
+    const std::uint32_t i = w.particle[k];
+    w.inv_an[k] = 1.0 / (p.inv_mass[i] + walls[w.wall[k]].inv_mass());
+    w.inv_at[k] = 1.0 / (p.inv_mass[i] + p.radius[i] * p.radius[i] * p.inv_inertia[i]);
+  }
+}
+
 bool ContactDetection::range_fits(double cutoff) const {
   for (int a = 0; a < 3; ++a)
     if (domain_.periodic[a] && domain_.length(a) < 2 * cutoff) return false;
@@ -44,7 +59,7 @@ void ContactDetection::build_cells(const Particles& p, double cutoff) {
   }
   for (std::size_t c = 0; c < ncells; ++c) cell_start_[c + 1] += cell_start_[c];
   // Counting sort keeps the particle order inside each cell.
-  std::vector<std::uint32_t>& fill = sort_index_;
+  std::vector<std::uint32_t>& fill = fill_;
   fill.assign(cell_start_.begin(), cell_start_.end() - 1);
   for (std::size_t k = 0; k < n; ++k) cell_items_[fill[cell_of_[k]]++] = std::uint32_t(k);
 }
@@ -82,7 +97,9 @@ void ContactDetection::detect(const Particles& p, const std::vector<Wall>& walls
   out.clear();
   std::size_t prev = 0;
   const std::size_t nprev = previous.size();
-  for (std::size_t i = 0; i < n; ++i) {
+  // Each pair is solved by exactly one rank, the owner of its lower id: pairs of two ghosts
+  // are skipped, and a pair of an owned grain and a ghost only when the owned id is lower.
+  for (std::size_t i = 0; i < p.owned; ++i) {
     const std::size_t first = out.size();
     const std::uint32_t ci = cell_of_[i];
     const int c0 = int(ci % dims_[0]), c1 = int((ci / dims_[0]) % dims_[1]), c2 = int(ci / (dims_[0] * dims_[1]));
@@ -96,6 +113,7 @@ void ContactDetection::detect(const Particles& p, const std::vector<Wall>& walls
           for (std::uint32_t s = cell_start_[cell]; s < cell_start_[cell + 1]; ++s) {
             const std::uint32_t j = cell_items_[s];
             if (j <= i) continue;
+            if (j >= p.owned && p.id[j] < p.id[i]) continue;
             if (p.inv_mass[i] == 0 && p.inv_mass[j] == 0) continue;  // two immobile grains
             const double dx = domain_.minimum_image(0, p.x[j] - xi);
             const double dy = domain_.minimum_image(1, p.y[j] - yi);
@@ -112,10 +130,6 @@ void ContactDetection::detect(const Particles& p, const std::vector<Wall>& walls
             out.ny[m] = dy / d;
             out.nz[m] = dz / d;
             out.gap[m] = d - ri - p.radius[j];
-            const double an = p.inv_mass[i] + p.inv_mass[j];
-            const double at = an + ri * ri * p.inv_inertia[i] + p.radius[j] * p.radius[j] * p.inv_inertia[j];
-            out.inv_an[m] = 1.0 / an;
-            out.inv_at[m] = 1.0 / at;
             out.rx[m] = out.ry[m] = out.rz[m] = 0;
           }
         }
@@ -128,8 +142,6 @@ void ContactDetection::detect(const Particles& p, const std::vector<Wall>& walls
         std::swap(out.ny[b - 1], out.ny[b]);
         std::swap(out.nz[b - 1], out.nz[b]);
         std::swap(out.gap[b - 1], out.gap[b]);
-        std::swap(out.inv_an[b - 1], out.inv_an[b]);
-        std::swap(out.inv_at[b - 1], out.inv_at[b]);
       }
     for (std::size_t m = first; m < out.size(); ++m) {
       while (prev < nprev && (previous.i[prev] < i || (previous.i[prev] == i && previous.j[prev] < out.j[m]))) ++prev;
@@ -156,8 +168,6 @@ void ContactDetection::detect(const Particles& p, const std::vector<Wall>& walls
       out_walls.wall[m] = w;
       out_walls.particle[m] = std::uint32_t(i);
       out_walls.gap[m] = gap;
-      out_walls.inv_an[m] = 1.0 / (p.inv_mass[i] + wall.inv_mass());
-      out_walls.inv_at[m] = 1.0 / (p.inv_mass[i] + p.radius[i] * p.radius[i] * p.inv_inertia[i]);
       out_walls.rx[m] = out_walls.ry[m] = out_walls.rz[m] = 0;
       while (wprev < nwprev && (previous_walls.particle[wprev] < i ||
                                 (previous_walls.particle[wprev] == i && previous_walls.wall[wprev] < w)))
@@ -169,66 +179,7 @@ void ContactDetection::detect(const Particles& p, const std::vector<Wall>& walls
       }
     }
   }
-}
-
-void ContactDetection::reindex(const std::vector<std::uint32_t>& new_index, ContactSet& c, WallContactSet& w) {
-  const std::size_t m = c.size();
-  for (std::size_t k = 0; k < m; ++k) {
-    std::uint32_t a = new_index[c.i[k]], b = new_index[c.j[k]];
-    if (a > b) {
-      std::swap(a, b);
-      c.nx[k] = -c.nx[k];
-      c.ny[k] = -c.ny[k];
-      c.nz[k] = -c.nz[k];
-      c.rx[k] = -c.rx[k];
-      c.ry[k] = -c.ry[k];
-      c.rz[k] = -c.rz[k];
-    }
-    c.i[k] = a;
-    c.j[k] = b;
-  }
-  sort_index_.resize(m);
-  std::iota(sort_index_.begin(), sort_index_.end(), 0u);
-  std::sort(sort_index_.begin(), sort_index_.end(), [&](std::uint32_t a, std::uint32_t b) {
-    return c.i[a] != c.i[b] ? c.i[a] < c.i[b] : c.j[a] < c.j[b];
-  });
-  scratch_.resize(m);
-  for (std::size_t k = 0; k < m; ++k) {
-    const std::uint32_t s = sort_index_[k];
-    scratch_.i[k] = c.i[s];
-    scratch_.j[k] = c.j[s];
-    scratch_.nx[k] = c.nx[s];
-    scratch_.ny[k] = c.ny[s];
-    scratch_.nz[k] = c.nz[s];
-    scratch_.gap[k] = c.gap[s];
-    scratch_.inv_an[k] = c.inv_an[s];
-    scratch_.inv_at[k] = c.inv_at[s];
-    scratch_.rx[k] = c.rx[s];
-    scratch_.ry[k] = c.ry[s];
-    scratch_.rz[k] = c.rz[s];
-  }
-  std::swap(c, scratch_);
-
-  const std::size_t mw = w.size();
-  for (std::size_t k = 0; k < mw; ++k) w.particle[k] = new_index[w.particle[k]];
-  sort_index_.resize(mw);
-  std::iota(sort_index_.begin(), sort_index_.end(), 0u);
-  std::sort(sort_index_.begin(), sort_index_.end(), [&](std::uint32_t a, std::uint32_t b) {
-    return w.particle[a] != w.particle[b] ? w.particle[a] < w.particle[b] : w.wall[a] < w.wall[b];
-  });
-  scratch_walls_.resize(mw);
-  for (std::size_t k = 0; k < mw; ++k) {
-    const std::uint32_t s = sort_index_[k];
-    scratch_walls_.wall[k] = w.wall[s];
-    scratch_walls_.particle[k] = w.particle[s];
-    scratch_walls_.gap[k] = w.gap[s];
-    scratch_walls_.inv_an[k] = w.inv_an[s];
-    scratch_walls_.inv_at[k] = w.inv_at[s];
-    scratch_walls_.rx[k] = w.rx[s];
-    scratch_walls_.ry[k] = w.ry[s];
-    scratch_walls_.rz[k] = w.rz[s];
-  }
-  std::swap(w, scratch_walls_);
+  compute_delassus(p, walls, out, out_walls);
 }
 
 double ContactDetection::max_overlap(const Particles& p, const std::vector<Wall>& walls, const ContactSet& c,

@@ -14,9 +14,7 @@ std::uint64_t splitmix64(std::uint64_t& s) {
   return z ^ (z >> 31);
 }
 
-struct Sums {
-  double change = 0, total = 0;
-};
+using Sums = SweepSums;
 
 // The exact local solution of one contact, given the relative velocity u of the contact
 // points (with the current impulse r0 applied): the normal impulse that makes u_n = -gap/dt,
@@ -101,9 +99,7 @@ inline void relax_wall(Particles& p, const std::vector<Wall>& walls, WallContact
 
 }  // namespace
 
-NlgsReport NlgsSolver::solve(Particles& p, std::vector<Wall>& walls, ContactSet& c, WallContactSet& w,
-                             const NlgsParameters& prm, std::uint64_t step) {
-  const double inv_dt = 1.0 / prm.dt;
+void NlgsSolver::begin(Particles& p, const std::vector<Wall>& walls, const ContactSet& c, const WallContactSet& w) {
   const std::size_t nw = walls.size();
   wall_vn_.resize(nw);
   wall_inv_mass_.resize(nw);
@@ -113,7 +109,6 @@ NlgsReport NlgsSolver::solve(Particles& p, std::vector<Wall>& walls, ContactSet&
     wall_inv_mass_[k] = walls[k].inv_mass();
     wall_mu_[k] = walls[k].friction;
   }
-
   // Warm start: the previous step's impulses act on the free velocities.
   for (std::size_t k = 0; k < c.size(); ++k) {
     const double dr[3] = {c.rx[k], c.ry[k], c.rz[k]};
@@ -129,51 +124,57 @@ NlgsReport NlgsSolver::solve(Particles& p, std::vector<Wall>& walls, ContactSet&
     push_grain(p, w.particle[k], 1.0, n, dr);
     wall_vn_[w.wall[k]] -= wall_inv_mass_[w.wall[k]] * (dr[0] * n[0] + dr[1] * n[1] + dr[2] * n[2]);
   }
+}
 
-  NlgsReport report;
+SweepSums NlgsSolver::sweep(Particles& p, const std::vector<Wall>& walls, ContactSet& c, WallContactSet& w,
+                            const NlgsParameters& prm, std::uint64_t step, std::uint64_t it) {
+  const double inv_dt = 1.0 / prm.dt;
   const std::size_t m = c.size(), mw = w.size();
-  if (m + mw == 0) {
-    report.converged = true;
-  } else {
-    const std::size_t bs = prm.block_size;
-    const std::size_t pair_blocks = (m + bs - 1) / bs, wall_blocks = (mw + bs - 1) / bs;
-    blocks_.resize(pair_blocks + wall_blocks);
-    for (std::uint32_t b = 0; b < blocks_.size(); ++b) blocks_[b] = b;
-    for (std::uint64_t it = 1; it <= prm.max_iterations; ++it) {
-      // A fresh seeded shuffle of the blocks for every sweep: a function of (seed, step,
-      // sweep) only, so that a restart repeats it exactly.
-      std::uint64_t state = prm.seed ^ (step * 0x9e3779b97f4a7c15ull) ^ (it * 0xc2b2ae3d27d4eb4full);
-      for (std::size_t b = blocks_.size(); b > 1; --b) std::swap(blocks_[b - 1], blocks_[splitmix64(state) % b]);
-      Sums sums;
-      for (const std::uint32_t b : blocks_) {
-        if (b < pair_blocks) {
-          const std::size_t end = std::min(m, (b + 1) * bs);
-          for (std::size_t k = b * bs; k < end; ++k) relax_pair(p, c, k, inv_dt, prm.friction, sums);
-        } else {
-          const std::size_t first = (b - pair_blocks) * bs, end = std::min(mw, first + bs);
-          for (std::size_t k = first; k < end; ++k)
-            relax_wall(p, walls, w, k, inv_dt, wall_mu_.data(), wall_inv_mass_.data(), wall_vn_.data(), sums);
-        }
-      }
-      report.iterations = it;
-      report.contact_updates += m + mw;
-      report.residual = sums.total > 0 ? sums.change / sums.total : 0.0;
-      if (!(report.residual == report.residual)) break;  // NaN: the caller reports the breakdown
-      if (report.residual <= prm.tolerance) {
-        report.converged = true;
-        break;
-      }
+  const std::size_t bs = prm.block_size;
+  const std::size_t pair_blocks = (m + bs - 1) / bs, wall_blocks = (mw + bs - 1) / bs;
+  blocks_.resize(pair_blocks + wall_blocks);
+  for (std::uint32_t b = 0; b < blocks_.size(); ++b) blocks_[b] = b;
+  std::uint64_t state = prm.seed ^ (step * 0x9e3779b97f4a7c15ull) ^ (it * 0xc2b2ae3d27d4eb4full);
+  for (std::size_t b = blocks_.size(); b > 1; --b) std::swap(blocks_[b - 1], blocks_[splitmix64(state) % b]);
+  Sums sums;
+  for (const std::uint32_t b : blocks_) {
+    if (b < pair_blocks) {
+      const std::size_t end = std::min(m, (b + 1) * bs);
+      for (std::size_t k = b * bs; k < end; ++k) relax_pair(p, c, k, inv_dt, prm.friction, sums);
+    } else {
+      const std::size_t first = (b - pair_blocks) * bs, end = std::min(mw, first + bs);
+      for (std::size_t k = first; k < end; ++k)
+        relax_wall(p, walls, w, k, inv_dt, wall_mu_.data(), wall_inv_mass_.data(), wall_vn_.data(), sums);
     }
   }
-  for (std::size_t k = 0; k < nw; ++k) {
+  return sums;
+}
+
+void NlgsSolver::finish(std::vector<Wall>& walls, const WallContactSet& w, double dt) const {
+  for (std::size_t k = 0; k < walls.size(); ++k) {
     Wall& wall = walls[k];
     if (wall.control == Wall::Control::Stress)
       wall.velocity = wall.velocity + (wall_vn_[k] - dot(wall.velocity, wall.normal)) * wall.normal;
     wall.force = {};
   }
-  // Force the grains exert on each wall over the step.
-  for (std::size_t k = 0; k < mw; ++k)
-    walls[w.wall[k]].force = walls[w.wall[k]].force - (1.0 / prm.dt) * Vec3{w.rx[k], w.ry[k], w.rz[k]};
+  for (std::size_t k = 0; k < w.size(); ++k)
+    walls[w.wall[k]].force = walls[w.wall[k]].force - (1.0 / dt) * Vec3{w.rx[k], w.ry[k], w.rz[k]};
+}
+
+NlgsReport NlgsSolver::solve(Particles& p, std::vector<Wall>& walls, ContactSet& c, WallContactSet& w,
+                             const NlgsParameters& prm, std::uint64_t step) {
+  begin(p, walls, c, w);
+  NlgsReport report;
+  if (c.size() + w.size() == 0) report.converged = true;
+  for (std::uint64_t it = 1; it <= prm.max_iterations && !report.converged; ++it) {
+    const Sums sums = sweep(p, walls, c, w, prm, step, it);
+    report.iterations = it;
+    report.contact_updates += c.size() + w.size();
+    report.residual = sums.total > 0 ? sums.change / sums.total : 0.0;
+    if (!(report.residual == report.residual)) break;  // NaN: the caller reports the breakdown
+    report.converged = report.residual <= prm.tolerance;
+  }
+  finish(walls, w, prm.dt);
   return report;
 }
 

@@ -73,6 +73,10 @@ std::vector<Parameter> build_table() {
        "Steps between snapshots (0: only the final one)."},
       {"output.checkpoint_every", VT::Integer, "0", "-", B::None, false,
        "Steps between checkpoints (0: only the final one and on signals)."},
+      {"parallel.imbalance_threshold", VT::Real, "1.2", "-", B::Positive, false,
+       "Repartition (METIS) when the largest rank load (grains + contacts) exceeds this multiple of the mean."},
+      {"parallel.rebalance_every", VT::Integer, "50", "-", B::AtLeastOne, false,
+       "Steps between checks of the load imbalance."},
       {"liquid.model", VT::Choice, "none", "-", B::None, false, "Liquid model.", {"none", "pendular", "funicular", "pressure"}},
   };
 }
@@ -152,6 +156,8 @@ std::string scene_keys_markdown() {
         "| `kinetic_energy`, `rotational_energy` | energy | translational plus rotational energy of the grains; "
         "its rotational part |\n"
         "| `max_overlap` | length | largest overlap of a solved pair at the end of the step |\n"
+        "| `imbalance` | - | largest rank load (grains + contacts) over the mean; 1 on one rank |\n"
+        "| `migrated` | - | grains moved to another rank since the start of this run (all ranks) |\n"
         "| `wall_seconds` | s | wall-clock time since the start of this run (process) |\n"
         "| `wall.NAME.position` | length | the wall's point projected on its normal (p . n) |\n"
         "| `wall.NAME.force` | force | normal load the grains put on the wall over the step (> 0 pushing) |\n"

@@ -16,7 +16,7 @@ namespace wetcd::scene {
 namespace {
 
 // Sections that always exist in a resolved scene (so their defaults are filled).
-const char* const kSections[] = {"domain", "particles", "contact", "solver", "time", "output", "liquid"};
+const char* const kSections[] = {"domain", "particles", "contact", "solver", "time", "output", "parallel", "liquid"};
 
 struct Context {
   std::string file;
@@ -252,7 +252,7 @@ std::string physics_fingerprint(const YAML::Node& resolved) {
   std::vector<std::string> lines;
   for (const auto& kv : resolved) {
     const std::string key = kv.first.as<std::string>();
-    if (key == "time" || key == "output" || key == "solver") continue;
+    if (key == "time" || key == "output" || key == "solver" || key == "parallel") continue;
     canonical_lines(kv.second, key, lines);
   }
   std::sort(lines.begin(), lines.end());
@@ -415,6 +415,8 @@ Scene build(const Context& ctx, YAML::Node root, const std::string& scene_dir) {
   s.output.every = o["every"].as<std::uint64_t>();
   s.output.snapshot_every = o["snapshot_every"].as<std::uint64_t>();
   s.output.checkpoint_every = o["checkpoint_every"].as<std::uint64_t>();
+  s.imbalance_threshold = root["parallel"]["imbalance_threshold"].as<double>();
+  s.rebalance_every = root["parallel"]["rebalance_every"].as<std::uint64_t>();
   s.liquid_model = root["liquid"]["model"].as<std::string>();
   if (s.liquid_model != "none")
     ctx.fail("liquid.model", "model '" + s.liquid_model + "' is not available in this version (only 'none')");

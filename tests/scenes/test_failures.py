@@ -20,7 +20,7 @@ def test_overflow_is_a_runtime_failure_with_a_checkpoint(run_wetcd, tmp_path):
     out = tmp_path / "out"
     rc, stdout, err = run_wetcd(["run", scene, "--output", out])
     assert rc == 2, (rc, err)
-    assert "runtime failure" in err and "not be finite" in err
+    assert "runtime failure" in err and "checkpoint of step 0 written" in err
     cp = out / "checkpoint_00000000.h5"
     assert cp.is_file(), list(out.iterdir())
     with h5py.File(cp, "r") as f:

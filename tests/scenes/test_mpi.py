@@ -1,53 +1,126 @@
-"""wetcd under mpirun: one rank runs a scene like the plain executable does (bit for bit);
-more ranks are refused with exit code 1 until the decomposition across ranks exists."""
+"""wetcd across ranks (mpirun -n 1, 2, 3, oversubscribed): grains migrate between ranks without
+being lost or duplicated, a rank count gives bitwise the same run twice and the same
+continuation after a restart, a checkpoint of 2 ranks restarts on 1 and 3, and SIGUSR1 to
+mpirun checkpoints on all ranks (exit 3)."""
 import shutil
+import signal
 import subprocess
+import time
 
+import h5py
 import numpy as np
 import pytest
 
+from wetcd_post.series import read_series
 from wetcd_post.snapshot import read_snapshot
+
+MPIRUN = shutil.which("mpirun")
+pytestmark = pytest.mark.skipif(MPIRUN is None, reason="mpirun not installed")
 
 SCENE = """\
 name: mpi
-domain: {min: [0, 0, 0], max: [8, 8, 16], periodic: [x, y]}
+domain: {{min: [0, 0, 0], max: [10, 10, 16], periodic: [x, y]}}
 gravity: [0, 0, -1]
 particles:
   density: 1
-  generate: {count: 100, radius: 0.5, seed: 2, region_max: [8, 8, 8]}
+  generate: {{count: 300, radius: 0.5, radius_max: 0.6, seed: 2, region_min: [0, 0, 4], region_max: [10, 10, 12]}}
 walls:
-  - {name: floor, point: [0, 0, 0], normal: [0, 0, 1]}
-time: {dt: 0.02, steps: 50}
-output: {every: 10}
+  - {{name: floor, point: [0, 0, 0], normal: [0, 0, 1]}}
+contact: {{friction: 0.4}}
+solver: {{tolerance: 1e-4, max_iterations: 200}}
+parallel: {{rebalance_every: 20, imbalance_threshold: 1.05}}
+time: {{dt: 0.02, steps: {steps}}}
+output: {{every: 10, checkpoint_every: 100}}
 """
 
-MPIRUN = shutil.which("mpirun")
 
-
-def mpirun(n, args):
+def mpirun(n, args, **kw):
     return subprocess.run([MPIRUN, "--oversubscribe", "--allow-run-as-root", "-n", str(n), *map(str, args)],
-                          capture_output=True, text=True, timeout=300, stdin=subprocess.DEVNULL)
+                          capture_output=True, text=True, timeout=600, stdin=subprocess.DEVNULL, **kw)
 
 
-@pytest.mark.skipif(MPIRUN is None, reason="mpirun not installed")
-def test_one_rank_under_mpirun_matches_the_plain_run(wetcd_exe, run_wetcd, tmp_path):
-    scene = tmp_path / "mpi.yaml"
-    scene.write_text(SCENE)
-    rc, out, err = run_wetcd(["run", scene, "--output", tmp_path / "plain"])
-    assert rc == 0, err
-    proc = mpirun(1, [wetcd_exe, "run", scene, "--output", tmp_path / "mpi"])
-    assert proc.returncode == 0, proc.stderr
-    a = read_snapshot(tmp_path / "plain" / "snap_00000050.h5")
-    b = read_snapshot(tmp_path / "mpi" / "snap_00000050.h5")
-    assert np.array_equal(a.particles.position, b.particles.position)
-    assert len(a.contacts) > 0
+def run(wetcd_exe, n, scene, out, *extra):
+    proc = mpirun(n, [wetcd_exe, "run", scene, "--output", out, *extra])
+    assert proc.returncode == 0, (n, proc.stdout[-1000:], proc.stderr[-2000:])
 
 
-@pytest.mark.skipif(MPIRUN is None, reason="mpirun not installed")
-def test_two_ranks_are_refused_cleanly(wetcd_exe, tmp_path):
-    scene = tmp_path / "mpi.yaml"
-    scene.write_text(SCENE)
-    proc = mpirun(2, [wetcd_exe, "run", scene, "--output", tmp_path / "two"])
-    assert proc.returncode == 1, (proc.returncode, proc.stderr)
-    assert "one rank" in proc.stderr
-    assert not (tmp_path / "two").exists()
+def datasets(path):
+    with h5py.File(path, "r") as f:
+        return {f"{g}/{k}": f[g][k][()] for g in ("particles", "contacts", "wall_contacts", "walls") for k in f[g]}
+
+
+@pytest.fixture()
+def scene(tmp_path):
+    path = tmp_path / "mpi.yaml"
+    path.write_text(SCENE.format(steps=200))
+    return path
+
+
+@pytest.mark.parametrize("ranks", [1, 2, 3])
+def test_ids_survive_migration(wetcd_exe, scene, tmp_path, ranks):
+    out = tmp_path / f"r{ranks}"
+    run(wetcd_exe, ranks, scene, out)
+    s = read_series(out)
+    snap = read_snapshot(out / "snap_00000200.h5")
+    assert np.array_equal(snap.particles.id, np.arange(300, dtype=np.uint64))  # each id exactly once
+    assert s["step"][-1] == 200
+    if ranks > 1:
+        assert s["migrated"][-1] > 0, "no grain crossed a rank boundary: the test would prove nothing"
+    else:
+        assert s["migrated"][-1] == 0
+    # the file layout does not depend on the rank count
+    assert snap.ranks == ranks
+    assert len(snap.contacts) > 100
+
+
+def test_same_rank_count_is_bitwise_reproducible_and_restarts_bitwise(wetcd_exe, scene, tmp_path):
+    run(wetcd_exe, 2, scene, tmp_path / "a")
+    run(wetcd_exe, 2, scene, tmp_path / "b")
+    a, b = datasets(tmp_path / "a" / "checkpoint_00000200.h5"), datasets(tmp_path / "b" / "checkpoint_00000200.h5")
+    for name in a:
+        assert np.array_equal(a[name], b[name]), name
+    run(wetcd_exe, 2, scene, tmp_path / "a", "--restart", tmp_path / "a" / "checkpoint_00000100.h5")
+    c = datasets(tmp_path / "a" / "checkpoint_00000200.h5")
+    for name in a:
+        assert np.array_equal(a[name], c[name]), f"restart on 2 ranks: {name}"
+
+
+@pytest.mark.parametrize("ranks", [1, 3])
+def test_checkpoint_of_two_ranks_restarts_on_other_counts(wetcd_exe, scene, tmp_path, ranks):
+    run(wetcd_exe, 2, scene, tmp_path / "two")
+    out = tmp_path / f"on{ranks}"
+    run(wetcd_exe, ranks, scene, out, "--restart", tmp_path / "two" / "checkpoint_00000100.h5")
+    mine = read_snapshot(out / "snap_00000200.h5")
+    theirs = read_snapshot(tmp_path / "two" / "snap_00000200.h5")
+    assert np.array_equal(mine.particles.id, theirs.particles.id)
+    # Different rank counts sum the impulses in another order; the pour is chaotic, so grains
+    # part ways individually, but the packing they form agrees: mean height within 2 %.
+    za, zb = mine.particles.position[:, 2].mean(), theirs.particles.position[:, 2].mean()
+    assert abs(za - zb) < 0.02 * zb, (za, zb)
+
+
+def test_sigusr1_to_mpirun_checkpoints_every_rank(wetcd_exe, tmp_path):
+    scene = tmp_path / "long.yaml"
+    scene.write_text(SCENE.format(steps=100000))
+    out = tmp_path / "sig"
+    proc = subprocess.Popen([MPIRUN, "--oversubscribe", "--allow-run-as-root", "-n", "2", str(wetcd_exe), "run",
+                             str(scene), "--output", str(out)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, stdin=subprocess.DEVNULL)
+    deadline = time.time() + 300
+    for line in proc.stdout:
+        if line.startswith("step 30/"):
+            break
+        assert time.time() < deadline
+    proc.send_signal(signal.SIGUSR1)
+    _, err = proc.communicate(timeout=300)
+    assert proc.returncode == 3, (proc.returncode, err[-2000:])
+    checkpoints = sorted(out.glob("checkpoint_*.h5"))
+    assert checkpoints, list(out.iterdir())
+    with h5py.File(checkpoints[-1], "r") as f:
+        step = int(f.attrs["step"])
+        assert int(f.attrs["ranks"]) == 2
+        assert f["particles/id"].shape == (300,)
+    short = tmp_path / "short.yaml"
+    short.write_text(SCENE.format(steps=step + 20))
+    run(wetcd_exe, 2, short, out, "--restart", checkpoints[-1])
+    assert read_series(out)["step"][-1] == step + 20

@@ -1,12 +1,14 @@
 #pragma once
 // The stages of a dry Contact Dynamics step, in pipeline order:
-// predict free velocities -> neighbour search -> contact solve -> integrate.
+// neighbour search (migration, curve order, ghosts, contacts) -> predict free velocities ->
+// contact solve (NLGS across ranks) -> integrate.
 #include <memory>
 
 #include "wetcd/app/pipeline.hpp"
 #include "wetcd/contact/contact_detection.hpp"
 #include "wetcd/contact/nlgs_solver.hpp"
 #include "wetcd/contact/space_filling_curve.hpp"
+#include "wetcd/parallel/context.hpp"
 #include "wetcd/scene/scene.hpp"
 
 namespace wetcd {
@@ -18,11 +20,32 @@ struct StepStart {
   std::vector<double> rx, ry, rz;  // warm-start impulses of this step's contacts
   std::vector<double> wrx, wry, wrz;
   bool velocities_saved = false;  // set by predict
-  bool impulses_saved = false;    // set by the neighbour search
+  bool impulses_saved = false;    // set by predict
 };
 
-// v* = v + dt g for mobile grains; stress walls gain dt * stress * area / mass along their
-// normal; kinematic walls take their prescribed velocity.
+// Moves grains to the owners of their bins (repartitioning when the load is uneven), orders
+// the owned grains along the space-filling curve, builds the ghost layer, and finds this
+// step's contacts by linked cells, warm-started from last step's impulses (matched by ids).
+class NeighbourSearch : public Stage {
+ public:
+  NeighbourSearch(std::shared_ptr<parallel::Context> ctx, const Domain& domain, double curve_cell,
+                  double search_margin, double reach_limit);
+  std::string name() const override { return "neighbour_search"; }
+  void run(SimulationState& s) override;
+
+ private:
+  std::shared_ptr<parallel::Context> ctx_;
+  SpaceFillingCurveOrder curve_;
+  ContactDetection detection_;
+  double search_margin_, reach_limit_;
+  ContactSet next_;
+  WallContactSet next_walls_;
+  std::vector<parallel::ContactRecord> records_;
+  std::vector<parallel::WallContactRecord> wall_records_;
+};
+
+// v* = v + dt g for mobile grains (ghosts too: they are copies); stress walls gain
+// dt * stress * area / mass along their normal.
 class PredictFreeVelocities : public Stage {
  public:
   explicit PredictFreeVelocities(std::shared_ptr<StepStart> start) : start_(std::move(start)) {}
@@ -33,50 +56,41 @@ class PredictFreeVelocities : public Stage {
   std::shared_ptr<StepStart> start_;
 };
 
-// Sorts the particles along the space-filling curve (re-indexing last step's contacts), then
-// finds this step's contacts by linked cells and warm-starts them.
-class NeighbourSearch : public Stage {
- public:
-  NeighbourSearch(const Domain& domain, double curve_cell, double search_margin, std::shared_ptr<StepStart> start);
-  std::string name() const override { return "neighbour_search"; }
-  void run(SimulationState& s) override;
-
- private:
-  SpaceFillingCurveOrder curve_;
-  ContactDetection detection_;
-  double search_margin_;
-  ContactSet next_;
-  WallContactSet next_walls_;
-  std::shared_ptr<StepStart> start_;
-  std::vector<double> scratch_;
-};
-
+// Block Gauss-Seidel: NLGS sweeps inside the rank, then ghost corrections summed into their
+// owners and owners' velocities sent back, stress walls' velocity changes summed, and the
+// residual reduced over all ranks — once per sweep.
 class ContactSolve : public Stage {
  public:
-  explicit ContactSolve(const NlgsParameters& prm) : prm_(prm) {}
+  ContactSolve(std::shared_ptr<parallel::Context> ctx, const NlgsParameters& prm) : ctx_(std::move(ctx)), prm_(prm) {}
   std::string name() const override { return "contact_solve"; }
   void run(SimulationState& s) override;
 
  private:
+  void reduce_walls(std::vector<double>& vn);
+  std::shared_ptr<parallel::Context> ctx_;
   NlgsParameters prm_;
   NlgsSolver solver_;
+  std::vector<double> wall_vn_start_, wall_copies_;
 };
 
 // Implicit Euler: x(t+dt) = x(t) + dt v(t+dt); walls move with their velocity. Measures the
 // overlaps left at the new positions.
 class IntegratePositions : public Stage {
  public:
-  explicit IntegratePositions(const Domain& domain) : detection_(domain) {}
+  IntegratePositions(std::shared_ptr<parallel::Context> ctx, const Domain& domain)
+      : ctx_(std::move(ctx)), detection_(domain) {}
   std::string name() const override { return "integrate"; }
   void run(SimulationState& s) override;
 
  private:
+  std::shared_ptr<parallel::Context> ctx_;
   ContactDetection detection_;  // for its overlap measure
 };
 
 // Builds the pipeline a dry scene needs: nothing moves when all grains are fixed and no wall
-// is stress controlled, so such a scene gets no contact solve.
+// moves, so such a scene gets no contact solve.
 void add_dry_stages(Pipeline& pipeline, const scene::Scene& scene, const SimulationState& state,
-                    std::shared_ptr<StepStart> start);
+                    std::shared_ptr<parallel::Context> ctx, std::shared_ptr<StepStart> start, double rmax,
+                    double reach_limit);
 
 }  // namespace wetcd

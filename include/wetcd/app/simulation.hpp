@@ -14,6 +14,7 @@
 #include "wetcd/app/state.hpp"
 #include "wetcd/io/state_record.hpp"
 #include "wetcd/io/xdmf.hpp"
+#include "wetcd/parallel/context.hpp"
 #include "wetcd/scene/scene.hpp"
 
 namespace wetcd {
@@ -36,11 +37,14 @@ class Simulation {
   void step();
 
   const SimulationState& state() const { return state_; }
+  const parallel::Context& parallel_context() const { return *ctx_; }
   const scene::Scene& scene() const { return scene_; }
   const std::string& output_dir() const { return options_.output_dir; }
+  // Collective: this rank's rows of the file, in global id order across ranks.
   io::StateRecord record(bool from_step_start = false) const;
   std::vector<std::string> series_columns() const;
-  std::vector<double> series_row(double wall_seconds) const;
+  std::vector<double> series_row(double wall_seconds) const;  // collective
+  // Sums over all ranks (collective).
   double kinetic_energy() const;     // translation and rotation
   double rotational_energy() const;  // its rotational part
   // Love-Weber stress of the contact network over the domain volume (compression > 0).
@@ -49,11 +53,12 @@ class Simulation {
  private:
   void build_particles();
   void restore(const io::StateRecord& r);
+  void distribute();  // keeps this rank's share of the (replicated) set-up particles
   void validate_initial_state() const;
   void write_checkpoint(bool from_step_start);
   void write_snapshot();
   void write_profile() const;
-  void progress_line(double wall_seconds) const;
+  void progress_line(const std::vector<double>& row, double wall_seconds) const;
 
   scene::Scene scene_;
   RunOptions options_;
@@ -62,6 +67,7 @@ class Simulation {
   SimulationState state_;
   Pipeline pipeline_;
   std::shared_ptr<StepStart> step_start_;
+  std::shared_ptr<parallel::Context> ctx_;
   std::vector<io::XdmfEntry> snapshots_;
   std::uint64_t first_step_ = 0;  // of this run (restart step or 0)
   std::chrono::steady_clock::time_point started_;

@@ -9,6 +9,7 @@
 #include "wetcd/core/domain.hpp"
 #include "wetcd/core/particles.hpp"
 #include "wetcd/core/wall.hpp"
+#include "wetcd/parallel/records.hpp"
 
 namespace wetcd {
 
@@ -22,6 +23,12 @@ struct SimulationState {
   std::uint64_t step = 0;         // steps completed
   double dt = 0;
   double time() const { return double(step) * dt; }
+
+  // Contacts read from a checkpoint, keyed by ids, until the first neighbour search turns
+  // them into the warm start.
+  bool pending_records = false;
+  std::vector<parallel::ContactRecord> pending_contacts;
+  std::vector<parallel::WallContactRecord> pending_wall_contacts;
 
   NlgsReport last_solve;          // of the last step
   double max_overlap = 0;         // at the end of the last step, length

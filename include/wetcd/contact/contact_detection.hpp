@@ -12,6 +12,10 @@
 
 namespace wetcd {
 
+// The Delassus entries of every contact from the bodies' current inverse masses and inertias
+// (1/W_nn, 1/W_tt; for spheres W is diagonal in the contact frame).
+void compute_delassus(const Particles& p, const std::vector<Wall>& walls, ContactSet& c, WallContactSet& w);
+
 class ContactDetection {
  public:
   explicit ContactDetection(const Domain& domain) : domain_(domain) {}
@@ -21,10 +25,6 @@ class ContactDetection {
   // warm-start the pairs found again.
   void detect(const Particles& p, const std::vector<Wall>& walls, double margin, const ContactSet& previous,
               const WallContactSet& previous_walls, ContactSet& out, WallContactSet& out_walls);
-
-  // Re-indexes a contact set after the particles were permuted (new_index[old]) and restores
-  // the (i, j) order with i < j.
-  void reindex(const std::vector<std::uint32_t>& new_index, ContactSet& c, WallContactSet& w);
 
   // Largest overlap (positive number, 0 if none) of the pairs in the sets at the current positions.
   double max_overlap(const Particles& p, const std::vector<Wall>& walls, const ContactSet& c,
@@ -39,9 +39,7 @@ class ContactDetection {
   Domain domain_;
   int dims_[3] = {1, 1, 1};
   std::vector<std::uint32_t> cell_start_, cell_items_, cell_of_;
-  std::vector<std::uint32_t> sort_index_;
-  ContactSet scratch_;
-  WallContactSet scratch_walls_;
+  std::vector<std::uint32_t> fill_;
 };
 
 }  // namespace wetcd

@@ -31,10 +31,27 @@ struct NlgsReport {
   std::uint64_t contact_updates = 0;
 };
 
+struct SweepSums {
+  double change = 0, total = 0;  // sum |delta r| and sum |r| (L1 over components)
+};
+
 class NlgsSolver {
  public:
-  // Particle velocities enter as the free velocities of the step and leave as the end-of-step
-  // velocities; wall velocities likewise (only stress walls change). `step` seeds the order.
+  // Applies the warm start (last step's impulses) to the free velocities and takes the walls'
+  // normal velocities as bodies of the sweep.
+  void begin(Particles& p, const std::vector<Wall>& walls, const ContactSet& c, const WallContactSet& w);
+  // One Gauss-Seidel sweep over the contacts in blocks, the block order shuffled by a
+  // generator seeded with (seed, step, sweep) only, so that a restart repeats it exactly.
+  SweepSums sweep(Particles& p, const std::vector<Wall>& walls, ContactSet& c, WallContactSet& w,
+                  const NlgsParameters& prm, std::uint64_t step, std::uint64_t sweep);
+  // Normal velocities of the walls as the sweeps change them (stress walls move; a caller
+  // spreading contacts over ranks sums their changes between sweeps).
+  std::vector<double>& wall_normal_velocity() { return wall_vn_; }
+  // Stores the stress walls' velocities and the force this set of wall contacts puts on each
+  // wall over the step.
+  void finish(std::vector<Wall>& walls, const WallContactSet& w, double dt) const;
+
+  // begin, sweeps until converged or the cap, finish: the whole solve on one rank.
   NlgsReport solve(Particles& p, std::vector<Wall>& walls, ContactSet& c, WallContactSet& w,
                    const NlgsParameters& prm, std::uint64_t step);
 

@@ -65,10 +65,12 @@ struct Scene {
   double dt = 0;
   std::uint64_t steps = 0;
   OutputSpec output;
+  double imbalance_threshold = 1.2;
+  std::uint64_t rebalance_every = 50;
   std::string liquid_model = "none";
 
   YAML::Node resolved;       // the scene with defaults filled (what `wetcd check` prints)
-  std::string physics_hash;  // fingerprint of everything but time, output and solver keys
+  std::string physics_hash;  // fingerprint of everything but time, output, solver and parallel keys
 
   Vec3 domain_length() const { return domain_max - domain_min; }
 };

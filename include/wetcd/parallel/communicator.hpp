@@ -1,0 +1,62 @@
+#pragma once
+// The one place where wetcd talks MPI for its physics: reductions in a fixed order (so that
+// a run on P ranks is bitwise reproducible) and personalised all-to-all exchanges of plain
+// records. Kernels never see this class; stages call it between kernel calls.
+#include <cstdint>
+#include <cstring>
+#include <span>
+#include <type_traits>
+#include <vector>
+
+#include <mpi.h>
+
+namespace wetcd::parallel {
+
+class Communicator {
+ public:
+  explicit Communicator(MPI_Comm comm);
+  MPI_Comm comm() const { return comm_; }
+  int rank() const { return rank_; }
+  int size() const { return size_; }
+
+  // Element-wise sums over ranks, added in rank order 0..P-1 on every rank.
+  void sum(std::span<double> values) const;
+  double sum(double v) const;
+  std::uint64_t sum(std::uint64_t v) const;
+  double max(double v) const;
+  bool any(bool v) const;
+
+  // Sends send[r] to rank r and returns what every rank sent here, recv[r] from rank r.
+  template <class T>
+  std::vector<std::vector<T>> exchange(const std::vector<std::vector<T>>& send) const {
+    static_assert(std::is_trivially_copyable_v<T>);
+    std::vector<std::vector<char>> bytes(size_);
+    for (int r = 0; r < size_; ++r) {
+      bytes[r].resize(send[r].size() * sizeof(T));
+      if (!bytes[r].empty()) std::memcpy(bytes[r].data(), send[r].data(), bytes[r].size());
+    }
+    const auto in = exchange_bytes(bytes);
+    std::vector<std::vector<T>> recv(size_);
+    for (int r = 0; r < size_; ++r) {
+      recv[r].resize(in[r].size() / sizeof(T));
+      if (!in[r].empty()) std::memcpy(recv[r].data(), in[r].data(), in[r].size());
+    }
+    return recv;
+  }
+
+  // Every rank gets the concatenation of all ranks' vectors, in rank order.
+  template <class T>
+  std::vector<T> all_gather(const std::vector<T>& local) const {
+    std::vector<std::vector<T>> send(size_, local);
+    std::vector<T> all;
+    for (const auto& part : exchange(send)) all.insert(all.end(), part.begin(), part.end());
+    return all;
+  }
+
+ private:
+  std::vector<std::vector<char>> exchange_bytes(const std::vector<std::vector<char>>& send) const;
+  MPI_Comm comm_;
+  int rank_ = 0, size_ = 1;
+};
+
+}  // namespace wetcd::parallel

@@ -1,0 +1,71 @@
+#include "wetcd/parallel/communicator.hpp"
+
+#include <algorithm>
+
+namespace wetcd::parallel {
+
+Communicator::Communicator(MPI_Comm comm) : comm_(comm) {
+  MPI_Comm_rank(comm_, &rank_);
+  MPI_Comm_size(comm_, &size_);
+}
+
+void Communicator::sum(std::span<double> values) const {
+  if (size_ == 1) return;
+  const int n = int(values.size());
+  std::vector<double> all(std::size_t(n) * size_);
+  MPI_Allgather(values.data(), n, MPI_DOUBLE, all.data(), n, MPI_DOUBLE, comm_);
+  for (int k = 0; k < n; ++k) {
+    double s = 0;
+    for (int r = 0; r < size_; ++r) s += all[std::size_t(r) * n + k];
+    values[k] = s;
+  }
+}
+
+double Communicator::sum(double v) const {
+  sum(std::span<double>(&v, 1));
+  return v;
+}
+
+std::uint64_t Communicator::sum(std::uint64_t v) const {
+  if (size_ == 1) return v;
+  std::uint64_t out = 0;
+  MPI_Allreduce(&v, &out, 1, MPI_UINT64_T, MPI_SUM, comm_);
+  return out;
+}
+
+double Communicator::max(double v) const {
+  if (size_ == 1) return v;
+  double out = 0;
+  MPI_Allreduce(&v, &out, 1, MPI_DOUBLE, MPI_MAX, comm_);
+  return out;
+}
+
+bool Communicator::any(bool v) const {
+  if (size_ == 1) return v;
+  int in = v ? 1 : 0, out = 0;
+  MPI_Allreduce(&in, &out, 1, MPI_INT, MPI_LOR, comm_);
+  return out != 0;
+}
+
+std::vector<std::vector<char>> Communicator::exchange_bytes(const std::vector<std::vector<char>>& send) const {
+  std::vector<int> send_counts(size_), recv_counts(size_), send_displs(size_), recv_displs(size_);
+  for (int r = 0; r < size_; ++r) send_counts[r] = int(send[r].size());
+  MPI_Alltoall(send_counts.data(), 1, MPI_INT, recv_counts.data(), 1, MPI_INT, comm_);
+  int total_send = 0, total_recv = 0;
+  for (int r = 0; r < size_; ++r) {
+    send_displs[r] = total_send;
+    recv_displs[r] = total_recv;
+    total_send += send_counts[r];
+    total_recv += recv_counts[r];
+  }
+  std::vector<char> out(std::max(total_send, 1)), in(std::max(total_recv, 1));
+  for (int r = 0; r < size_; ++r) std::copy(send[r].begin(), send[r].end(), out.begin() + send_displs[r]);
+  MPI_Alltoallv(out.data(), send_counts.data(), send_displs.data(), MPI_CHAR, in.data(), recv_counts.data(),
+                recv_displs.data(), MPI_CHAR, comm_);
+  std::vector<std::vector<char>> recv(size_);
+  for (int r = 0; r < size_; ++r)
+    recv[r].assign(in.begin() + recv_displs[r], in.begin() + recv_displs[r] + recv_counts[r]);
+  return recv;
+}
+
+}  // namespace wetcd::parallel

@@ -1,0 +1,215 @@
+#include "wetcd/parallel/ghost_layer.hpp"
+
+#include <algorithm>
+
+namespace wetcd::parallel {
+
+void GhostLayer::count(std::size_t bytes, int messages) {
+  bytes_sent_ += bytes;
+  messages_sent_ += std::uint64_t(messages);
+}
+
+void GhostLayer::migrate(Particles& p, const Decomposition& d, std::vector<ContactRecord>& contacts,
+                         std::vector<WallContactRecord>& wall_contacts) {
+  p.resize(p.owned);
+  const int P = comm_.size(), me = comm_.rank();
+  if (P == 1) return;
+  std::vector<std::vector<ParticleRecord>> out(P);
+  std::vector<std::vector<ContactRecord>> out_contacts(P);
+  std::vector<std::vector<WallContactRecord>> out_walls(P);
+  std::vector<int> destination(p.owned, me);
+  // id -> destination, for the records
+  std::vector<std::pair<std::uint64_t, int>> leaving;
+  std::size_t kept = 0;
+  for (std::size_t k = 0; k < p.owned; ++k) {
+    const int o = d.owner_of(p, k);
+    if (o != me) {
+      out[o].push_back(pack(p, k));
+      leaving.emplace_back(p.id[k], o);
+      ++migrated_;
+      continue;
+    }
+    if (kept != k) {
+      const ParticleRecord r = pack(p, k);
+      p.id[kept] = r.id;
+      p.x[kept] = r.x, p.y[kept] = r.y, p.z[kept] = r.z;
+      p.vx[kept] = r.vx, p.vy[kept] = r.vy, p.vz[kept] = r.vz;
+      p.wx[kept] = r.wx, p.wy[kept] = r.wy, p.wz[kept] = r.wz;
+      p.radius[kept] = r.radius, p.inv_mass[kept] = r.inv_mass, p.inv_inertia[kept] = r.inv_inertia;
+    }
+    ++kept;
+  }
+  p.resize(kept);
+  p.owned = kept;
+  std::sort(leaving.begin(), leaving.end());
+  auto where = [&](std::uint64_t id) {
+    const auto it = std::lower_bound(leaving.begin(), leaving.end(), std::make_pair(id, -1));
+    return it != leaving.end() && it->first == id ? it->second : me;
+  };
+  std::vector<ContactRecord> stay;
+  for (const auto& r : contacts) {
+    const int o = where(r.lo);
+    if (o == me) stay.push_back(r);
+    else out_contacts[o].push_back(r);
+  }
+  contacts.swap(stay);
+  std::vector<WallContactRecord> stay_walls;
+  for (const auto& r : wall_contacts) {
+    const int o = where(r.particle);
+    if (o == me) stay_walls.push_back(r);
+    else out_walls[o].push_back(r);
+  }
+  wall_contacts.swap(stay_walls);
+  std::size_t bytes = 0;
+  for (int r = 0; r < P; ++r)
+    bytes += out[r].size() * sizeof(ParticleRecord) + out_contacts[r].size() * sizeof(ContactRecord) +
+             out_walls[r].size() * sizeof(WallContactRecord);
+  count(bytes, 3 * (P - 1));
+  const auto in = comm_.exchange(out);
+  const auto in_contacts = comm_.exchange(out_contacts);
+  const auto in_walls = comm_.exchange(out_walls);
+  for (int r = 0; r < P; ++r) {
+    for (const auto& rec : in[r]) append(p, rec);
+    contacts.insert(contacts.end(), in_contacts[r].begin(), in_contacts[r].end());
+    wall_contacts.insert(wall_contacts.end(), in_walls[r].begin(), in_walls[r].end());
+  }
+  p.owned = p.size();
+}
+
+void GhostLayer::build(Particles& p, const Decomposition& d) {
+  const int P = comm_.size(), me = comm_.rank();
+  p.resize(p.owned);
+  send_.assign(P, {});
+  ghost_first_.assign(P, p.owned);
+  ghost_count_.assign(P, 0);
+  if (P == 1) return;
+  const BinGrid& grid = d.grid();
+  std::vector<char> seen(P);
+  for (std::size_t k = 0; k < p.owned; ++k) {
+    std::fill(seen.begin(), seen.end(), 0);
+    for (std::uint32_t b : grid.neighbours(grid.bin_of(p.x[k], p.y[k], p.z[k]))) {
+      const int o = d.owner(b);
+      if (o != me && !seen[o]) {
+        seen[o] = 1;
+        send_[o].push_back(std::uint32_t(k));
+      }
+    }
+  }
+  std::vector<std::vector<ParticleRecord>> out(P);
+  std::size_t bytes = 0;
+  int messages = 0;
+  for (int r = 0; r < P; ++r) {
+    for (std::uint32_t k : send_[r]) out[r].push_back(pack(p, k));
+    bytes += out[r].size() * sizeof(ParticleRecord);
+    messages += out[r].empty() ? 0 : 1;
+  }
+  count(bytes, messages);
+  const auto in = comm_.exchange(out);
+  for (int r = 0; r < P; ++r) {
+    ghost_first_[r] = p.size();
+    ghost_count_[r] = in[r].size();
+    for (const auto& rec : in[r]) append(p, rec);
+  }
+}
+
+void GhostLayer::split_masses(Particles& p, const ContactSet& c, const WallContactSet& w) {
+  const int P = comm_.size();
+  if (P == 1) return;
+  std::vector<std::uint32_t> touched(p.size(), 0);
+  for (std::size_t k = 0; k < c.size(); ++k) touched[c.i[k]] = touched[c.j[k]] = 1;
+  for (std::size_t k = 0; k < w.size(); ++k) touched[w.particle[k]] = 1;
+  // ghosts' flags to their owners, counts back to the ghosts
+  std::vector<std::vector<std::uint32_t>> flags(P);
+  for (int r = 0; r < P; ++r)
+    for (std::size_t g = 0; g < ghost_count_[r]; ++g) flags[r].push_back(touched[ghost_first_[r] + g]);
+  const auto received = comm_.exchange(flags);
+  copies_.assign(p.size(), 1);
+  for (std::size_t k = 0; k < p.owned; ++k) copies_[k] = touched[k];
+  for (int r = 0; r < P; ++r)
+    for (std::size_t n = 0; n < received[r].size(); ++n) copies_[send_[r][n]] += received[r][n];
+  std::vector<std::vector<std::uint32_t>> counts(P);
+  for (int r = 0; r < P; ++r)
+    for (std::uint32_t k : send_[r]) counts[r].push_back(copies_[k]);
+  const auto back = comm_.exchange(counts);
+  for (int r = 0; r < P; ++r)
+    for (std::size_t g = 0; g < back[r].size(); ++g) copies_[ghost_first_[r] + g] = back[r][g];
+  count((flags.size() + counts.size()) * sizeof(std::uint32_t), 2 * (P - 1));
+  true_inv_mass_ = p.inv_mass;
+  true_inv_inertia_ = p.inv_inertia;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    copies_[k] = std::max<std::uint32_t>(copies_[k], 1);
+    p.inv_mass[k] *= copies_[k];
+    p.inv_inertia[k] *= copies_[k];
+  }
+}
+
+void GhostLayer::restore_masses(Particles& p) const {
+  if (comm_.size() == 1) return;
+  p.inv_mass = true_inv_mass_;
+  p.inv_inertia = true_inv_inertia_;
+}
+
+void GhostLayer::remember_velocities(const Particles& p) {
+  if (comm_.size() == 1) return;
+  remembered_.resize(p.size());
+  for (std::size_t k = 0; k < p.size(); ++k) remembered_[k] = {p.vx[k], p.vy[k], p.vz[k], p.wx[k], p.wy[k], p.wz[k]};
+}
+
+void GhostLayer::reduce_and_refresh(Particles& p) {
+  const int P = comm_.size();
+  if (P == 1) return;
+  // ghost corrections back to the owners, in the order the owners sent the copies
+  std::vector<std::vector<Velocity>> corrections(P);
+  std::size_t bytes = 0;
+  int messages = 0;
+  for (int r = 0; r < P; ++r) {
+    for (std::size_t g = 0; g < ghost_count_[r]; ++g) {
+      const std::size_t k = ghost_first_[r] + g;
+      const Velocity& v0 = remembered_[k];
+      corrections[r].push_back(
+          {p.vx[k] - v0.vx, p.vy[k] - v0.vy, p.vz[k] - v0.vz, p.wx[k] - v0.wx, p.wy[k] - v0.wy, p.wz[k] - v0.wz});
+    }
+    bytes += corrections[r].size() * sizeof(Velocity);
+    messages += corrections[r].empty() ? 0 : 1;
+  }
+  const auto received = comm_.exchange(corrections);
+  // Owners of grains solved on several ranks: start + (own change + copies' changes) / n,
+  // the copies added in rank order.
+  std::vector<Velocity> change(p.owned);
+  for (std::size_t k = 0; k < p.owned; ++k) {
+    const Velocity& v0 = remembered_[k];
+    change[k] = {p.vx[k] - v0.vx, p.vy[k] - v0.vy, p.vz[k] - v0.vz, p.wx[k] - v0.wx, p.wy[k] - v0.wy, p.wz[k] - v0.wz};
+  }
+  for (int r = 0; r < P; ++r)
+    for (std::size_t n = 0; n < received[r].size(); ++n) {
+      Velocity& d = change[send_[r][n]];
+      const Velocity& c = received[r][n];
+      d.vx += c.vx, d.vy += c.vy, d.vz += c.vz, d.wx += c.wx, d.wy += c.wy, d.wz += c.wz;
+    }
+  for (std::size_t k = 0; k < p.owned; ++k) {
+    if (copies_[k] <= 1) continue;  // solved here only: the sweep's result stands
+    const double inv = 1.0 / copies_[k];
+    const Velocity& v0 = remembered_[k];
+    const Velocity& d = change[k];
+    p.vx[k] = v0.vx + d.vx * inv, p.vy[k] = v0.vy + d.vy * inv, p.vz[k] = v0.vz + d.vz * inv;
+    p.wx[k] = v0.wx + d.wx * inv, p.wy[k] = v0.wy + d.wy * inv, p.wz[k] = v0.wz + d.wz * inv;
+  }
+  // owners' velocities to every ghost copy
+  std::vector<std::vector<Velocity>> fresh(P);
+  for (int r = 0; r < P; ++r) {
+    for (std::uint32_t k : send_[r]) fresh[r].push_back({p.vx[k], p.vy[k], p.vz[k], p.wx[k], p.wy[k], p.wz[k]});
+    bytes += fresh[r].size() * sizeof(Velocity);
+    messages += fresh[r].empty() ? 0 : 1;
+  }
+  count(bytes, messages);
+  const auto back = comm_.exchange(fresh);
+  for (int r = 0; r < P; ++r)
+    for (std::size_t g = 0; g < back[r].size(); ++g) {
+      const std::size_t k = ghost_first_[r] + g;
+      const Velocity& v = back[r][g];
+      p.vx[k] = v.vx, p.vy[k] = v.vy, p.vz[k] = v.vz;
+      p.wx[k] = v.wx, p.wy[k] = v.wy, p.wz[k] = v.wz;
+    }
+}
+
+}  // namespace wetcd::parallel
