@@ -3,7 +3,8 @@
 set -euo pipefail
 packages=(build-essential cmake ninja-build pkg-config git
           petsc-dev libopenmpi-dev openmpi-bin libcgal-dev libhdf5-openmpi-dev libmetis-dev
-          libeigen3-dev libyaml-cpp-dev libgtest-dev python3-venv)
+          libeigen3-dev libyaml-cpp-dev libgtest-dev python3-venv
+          slurm-wlm munge)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

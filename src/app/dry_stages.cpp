@@ -72,12 +72,15 @@ void PredictFreeVelocities::run(SimulationState& s) {
     if (w.control == Wall::Control::Stress) w.velocity = w.velocity + (s.dt * w.stress * w.area / w.mass) * w.normal;
 }
 
-void ContactSolve::reduce_walls(std::vector<double>& vn) {
+void ContactSolve::reduce_walls(std::vector<double>& vn, double* sums) {
   // A wall is one body shared by every rank: its changes are averaged like a grain's copies.
-  std::vector<double> delta(vn.size());
-  for (std::size_t k = 0; k < vn.size(); ++k) delta[k] = vn[k] - wall_vn_start_[k];
-  ctx_->comm.sum(delta);
-  for (std::size_t k = 0; k < vn.size(); ++k) vn[k] = wall_vn_start_[k] + delta[k] / wall_copies_[k];
+  // The residual sums travel in the same reduction.
+  reduction_.assign(2, 0.0);
+  if (sums) reduction_[0] = sums[0], reduction_[1] = sums[1];
+  for (std::size_t k = 0; k < vn.size(); ++k) reduction_.push_back(vn[k] - wall_vn_start_[k]);
+  ctx_->comm.sum(reduction_);
+  if (sums) sums[0] = reduction_[0], sums[1] = reduction_[1];
+  for (std::size_t k = 0; k < vn.size(); ++k) vn[k] = wall_vn_start_[k] + reduction_[2 + k] / wall_copies_[k];
 }
 
 void ContactSolve::run(SimulationState& s) {
@@ -106,7 +109,7 @@ void ContactSolve::run(SimulationState& s) {
   solver_.begin(p, s.walls, s.contacts, s.wall_contacts);
   if (across_ranks) {
     ghosts.reduce_and_refresh(p);
-    reduce_walls(solver_.wall_normal_velocity());
+    reduce_walls(solver_.wall_normal_velocity(), nullptr);
   }
   const std::uint64_t local = s.contacts.size() + s.wall_contacts.size();
   if (comm.sum(local) == 0) report.converged = true;
@@ -119,8 +122,7 @@ void ContactSolve::run(SimulationState& s) {
     double sums[2] = {local_sums.change, local_sums.total};
     if (across_ranks) {
       ghosts.reduce_and_refresh(p);
-      reduce_walls(solver_.wall_normal_velocity());
-      comm.sum(sums);
+      reduce_walls(solver_.wall_normal_velocity(), sums);
     }
     report.iterations = it;
     report.contact_updates += local;

@@ -436,10 +436,16 @@ void Simulation::write_snapshot() {
 }
 
 void Simulation::write_profile() const {
-  const std::uint64_t updates = ctx_->comm.sum(state_.contact_updates);
+  const parallel::Communicator& comm = ctx_->comm;
+  const std::uint64_t updates = comm.sum(state_.contact_updates);
+  const std::uint64_t bytes = comm.sum(ctx_->ghosts.bytes_sent());
+  const std::uint64_t messages = comm.sum(ctx_->ghosts.messages_sent());
+  const std::uint64_t migrated = comm.sum(ctx_->ghosts.migrated());
   if (rank_ != 0) return;
   io::write_profile_json((fs::path(options_.output_dir) / "profile.json").string(), ranks_,
-                         state_.step - first_step_, updates, pipeline_.timings());
+                         state_.step - first_step_, updates, pipeline_.timings(),
+                         {{"bytes_sent", bytes}, {"messages_sent", messages}, {"migrated", migrated},
+                          {"partitions", ctx_->decomposition.partitions()}});
 }
 
 void Simulation::progress_line(const std::vector<double>& row, double wall_seconds) const {

@@ -47,10 +47,12 @@ bool Communicator::any(bool v) const {
   return out != 0;
 }
 
-std::vector<std::vector<char>> Communicator::exchange_bytes(const std::vector<std::vector<char>>& send) const {
+std::vector<std::vector<char>> Communicator::exchange_bytes(const std::vector<std::vector<char>>& send,
+                                                          const std::vector<int>& expected_bytes) const {
   std::vector<int> send_counts(size_), recv_counts(size_), send_displs(size_), recv_displs(size_);
   for (int r = 0; r < size_; ++r) send_counts[r] = int(send[r].size());
-  MPI_Alltoall(send_counts.data(), 1, MPI_INT, recv_counts.data(), 1, MPI_INT, comm_);
+  if (expected_bytes.empty()) MPI_Alltoall(send_counts.data(), 1, MPI_INT, recv_counts.data(), 1, MPI_INT, comm_);
+  else recv_counts = expected_bytes;
   int total_send = 0, total_recv = 0;
   for (int r = 0; r < size_; ++r) {
     send_displs[r] = total_send;

@@ -172,7 +172,9 @@ void GhostLayer::reduce_and_refresh(Particles& p) {
     bytes += corrections[r].size() * sizeof(Velocity);
     messages += corrections[r].empty() ? 0 : 1;
   }
-  const auto received = comm_.exchange(corrections);
+  std::vector<std::size_t> from_ghosts(P), to_ghosts(P);
+  for (int r = 0; r < P; ++r) from_ghosts[r] = send_[r].size(), to_ghosts[r] = ghost_count_[r];
+  const auto received = comm_.exchange(corrections, from_ghosts);
   // Owners of grains solved on several ranks: start + (own change + copies' changes) / n,
   // the copies added in rank order.
   std::vector<Velocity> change(p.owned);
@@ -202,7 +204,7 @@ void GhostLayer::reduce_and_refresh(Particles& p) {
     messages += fresh[r].empty() ? 0 : 1;
   }
   count(bytes, messages);
-  const auto back = comm_.exchange(fresh);
+  const auto back = comm_.exchange(fresh, to_ghosts);
   for (int r = 0; r < P; ++r)
     for (std::size_t g = 0; g < back[r].size(); ++g) {
       const std::size_t k = ghost_first_[r] + g;

@@ -124,3 +124,54 @@ def test_sigusr1_to_mpirun_checkpoints_every_rank(wetcd_exe, tmp_path):
     short.write_text(SCENE.format(steps=step + 20))
     run(wetcd_exe, 2, short, out, "--restart", checkpoints[-1])
     assert read_series(out)["step"][-1] == step + 20
+
+
+def test_truncated_or_killed_checkpoint_is_refused_and_the_previous_one_restarts(wetcd_exe, scene, tmp_path):
+    out = tmp_path / "cp"
+    run(wetcd_exe, 2, scene, out)
+    good = out / "checkpoint_00000200.h5"
+    data = good.read_bytes()
+    broken = {
+        "truncated": out / "checkpoint_00000300.h5",
+        "killed while writing": out / "checkpoint_00000400.h5.tmp",  # what a killed writer leaves
+    }
+    broken["truncated"].write_bytes(data[: len(data) // 2])
+    broken["killed while writing"].write_bytes(data[: len(data) // 3])
+    for what, path in broken.items():
+        proc = mpirun(2, [wetcd_exe, "run", scene, "--output", out, "--restart", path])
+        assert proc.returncode == 1, (what, proc.returncode, proc.stderr[-1500:])
+        assert str(path) in proc.stderr, (what, proc.stderr[-1500:])
+    # the previous checkpoint still restarts and continues bit for bit
+    before = datasets(good)
+    run(wetcd_exe, 2, scene, out, "--restart", out / "checkpoint_00000100.h5")
+    after = datasets(good)
+    for name in before:
+        assert np.array_equal(before[name], after[name]), name
+
+
+def test_deposition_of_5000_agrees_on_1_2_3_ranks(wetcd_exe, repo_root, tmp_path):
+    """5000 spheres poured (input/deposition_5000.yaml, tolerance 1e-4, 800 steps) on 1, 2 and 3
+    ranks. Bounds: the floor force (mean of the last 5 series rows) equals the weight within 1 %
+    on every rank count (at tolerance 1e-4 one step's force is good to a few 1e-3); the kinetic
+    energy history peaks at the same output time with peak values within 2 %; the packing's
+    mean height agrees within 1 %. Grain-by-grain positions are not compared: the pour is
+    chaotic and different rank counts add impulses in different orders."""
+    scene = repo_root / "input" / "deposition_5000.yaml"
+    results = {}
+    for ranks in (1, 2, 3):
+        out = tmp_path / f"r{ranks}"
+        run(wetcd_exe, ranks, scene, out)
+        s = read_series(out)
+        snap = read_snapshot(out / "snap_00000800.h5")
+        assert np.array_equal(snap.particles.id, np.arange(5000, dtype=np.uint64))
+        weight = (4.0 / 3.0 * np.pi * snap.particles.radius**3).sum()
+        floor = s["wall.floor.force"][-5:].mean()
+        assert abs(floor - weight) < 0.01 * weight, (ranks, floor, weight)
+        peak = int(np.argmax(s["kinetic_energy"]))
+        results[ranks] = (s["time"][peak], s["kinetic_energy"][peak], snap.particles.position[:, 2].mean())
+    t1, k1, z1 = results[1]
+    for ranks in (2, 3):
+        t, k, z = results[ranks]
+        assert t == t1, (ranks, t, t1)
+        assert abs(k - k1) < 0.02 * k1, (ranks, k, k1)
+        assert abs(z - z1) < 0.01 * z1, (ranks, z, z1)

@@ -66,11 +66,11 @@ class ContactSolve : public Stage {
   void run(SimulationState& s) override;
 
  private:
-  void reduce_walls(std::vector<double>& vn);
+  void reduce_walls(std::vector<double>& vn, double* sums);
   std::shared_ptr<parallel::Context> ctx_;
   NlgsParameters prm_;
   NlgsSolver solver_;
-  std::vector<double> wall_vn_start_, wall_copies_;
+  std::vector<double> wall_vn_start_, wall_copies_, reduction_;
 };
 
 // Implicit Euler: x(t+dt) = x(t) + dt v(t+dt); walls move with their velocity. Measures the

@@ -11,8 +11,10 @@ namespace wetcd::io {
 // stages in the given order. Not collective: the caller sums over ranks and calls it on one.
 // Non-finite seconds are written as null (JSON has no NaN). Written to path + ".tmp" and
 // renamed. Throws wetcd::RuntimeFailure when the file cannot be written.
+// `counters` (e.g. bytes and messages sent between ranks) follow as further top-level integers.
 void write_profile_json(const std::string& path, int ranks, std::uint64_t steps,
                         std::uint64_t contact_updates,
-                        const std::vector<std::pair<std::string, double>>& stages);
+                        const std::vector<std::pair<std::string, double>>& stages,
+                        const std::vector<std::pair<std::string, std::uint64_t>>& counters = {});
 
 }  // namespace wetcd::io

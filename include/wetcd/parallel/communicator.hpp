@@ -29,13 +29,23 @@ class Communicator {
   // Sends send[r] to rank r and returns what every rank sent here, recv[r] from rank r.
   template <class T>
   std::vector<std::vector<T>> exchange(const std::vector<std::vector<T>>& send) const {
+    return exchange(send, std::vector<std::size_t>{});
+  }
+
+  // The same when the receiver knows how many records each rank sends (ghost refreshes):
+  // one collective call instead of two.
+  template <class T>
+  std::vector<std::vector<T>> exchange(const std::vector<std::vector<T>>& send,
+                                       const std::vector<std::size_t>& expected) const {
     static_assert(std::is_trivially_copyable_v<T>);
     std::vector<std::vector<char>> bytes(size_);
     for (int r = 0; r < size_; ++r) {
       bytes[r].resize(send[r].size() * sizeof(T));
       if (!bytes[r].empty()) std::memcpy(bytes[r].data(), send[r].data(), bytes[r].size());
     }
-    const auto in = exchange_bytes(bytes);
+    std::vector<int> expected_bytes;
+    for (std::size_t count : expected) expected_bytes.push_back(int(count * sizeof(T)));
+    const auto in = exchange_bytes(bytes, expected_bytes);
     std::vector<std::vector<T>> recv(size_);
     for (int r = 0; r < size_; ++r) {
       recv[r].resize(in[r].size() / sizeof(T));
@@ -54,7 +64,9 @@ class Communicator {
   }
 
  private:
-  std::vector<std::vector<char>> exchange_bytes(const std::vector<std::vector<char>>& send) const;
+  // expected_bytes empty: the counts are exchanged first.
+  std::vector<std::vector<char>> exchange_bytes(const std::vector<std::vector<char>>& send,
+                                                const std::vector<int>& expected_bytes) const;
   MPI_Comm comm_;
   int rank_ = 0, size_ = 1;
 };

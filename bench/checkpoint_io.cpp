@@ -1,0 +1,66 @@
+// Checkpoint write and read bandwidth: a state of N particles (default 1e6) and 3 N contacts
+// written with io::write_state_file (MPI-IO, collective, temporary name + rename) and read back
+// with io::read_state_file, on however many ranks run it (each rank writes its row block).
+//   build/bench_checkpoint_io [N] [DIR]
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <random>
+#include <string>
+
+#include <mpi.h>
+
+#include "wetcd/io/state_file.hpp"
+
+int main(int argc, char** argv) {
+  MPI_Init(&argc, &argv);
+  int rank = 0, ranks = 1;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+  const std::uint64_t total = argc > 1 ? std::stoull(argv[1]) : 1000000;
+  const std::string dir = argc > 2 ? argv[2] : "/tmp";
+  const std::uint64_t first = total * rank / ranks, last = total * (rank + 1) / ranks, n = last - first;
+  wetcd::io::StateRecord s;
+  s.step = 1;
+  s.dt = 1e-3;
+  s.ranks = ranks;
+  s.scene_hash = "bench";
+  std::mt19937_64 rng(rank + 1);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (std::uint64_t k = first; k < last; ++k) {
+    s.id.push_back(k);
+    s.radius.push_back(0.5 + 0.1 * u(rng));
+    for (int a = 0; a < 3; ++a) {
+      s.position.push_back(100 * u(rng));
+      s.velocity.push_back(u(rng));
+      s.angular_velocity.push_back(u(rng));
+    }
+    for (int c = 1; c <= 3; ++c) {
+      s.contact_ids.insert(s.contact_ids.end(), {k, (k + c) % total});
+      s.contact_impulse.insert(s.contact_impulse.end(), {u(rng), u(rng), u(rng)});
+    }
+  }
+  const double bytes_local = double(n) * (8 + 8 + 9 * 8) + double(3 * n) * (16 + 24);
+  double bytes = 0;
+  MPI_Allreduce(&bytes_local, &bytes, 1, MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
+  const std::string path = dir + "/wetcd_bench_checkpoint.h5";
+  MPI_Barrier(MPI_COMM_WORLD);
+  auto t0 = std::chrono::steady_clock::now();
+  wetcd::io::write_state_file(path, s, MPI_COMM_WORLD, true);
+  MPI_Barrier(MPI_COMM_WORLD);
+  const double write_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  t0 = std::chrono::steady_clock::now();
+  const auto back = wetcd::io::read_state_file(path, MPI_COMM_WORLD);
+  MPI_Barrier(MPI_COMM_WORLD);
+  const double read_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (rank == 0) {
+    std::printf("checkpoint of %llu particles, %llu contacts, %.1f MB on %d rank(s): write %.3f s (%.0f MB/s), "
+                "read %.3f s (%.0f MB/s, every rank reads the whole file)\n",
+                (unsigned long long)total, (unsigned long long)(3 * total), bytes / 1e6, ranks, write_s,
+                bytes / 1e6 / write_s, read_s, bytes / 1e6 / read_s);
+    std::printf("file size %.1f MB, rows read back %zu\n", std::filesystem::file_size(path) / 1e6, back.id.size());
+    std::filesystem::remove(path);
+  }
+  MPI_Finalize();
+  return 0;
+}
