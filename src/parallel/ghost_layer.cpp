@@ -136,11 +136,21 @@ void GhostLayer::split_masses(Particles& p, const ContactSet& c, const WallConta
   count((flags.size() + counts.size()) * sizeof(std::uint32_t), 2 * (P - 1));
   true_inv_mass_ = p.inv_mass;
   true_inv_inertia_ = p.inv_inertia;
+  // Owned grains whose contacts (some or all) are solved elsewhere: their velocity after a
+  // sweep comes from the exchange.
+  shared_.clear();
+  is_shared_.assign(p.owned, 0);
+  for (std::size_t k = 0; k < p.owned; ++k)
+    if (copies_[k] > touched[k]) {
+      shared_.push_back(std::uint32_t(k));
+      is_shared_[k] = 1;
+    }
   for (std::size_t k = 0; k < p.size(); ++k) {
     copies_[k] = std::max<std::uint32_t>(copies_[k], 1);
     p.inv_mass[k] *= copies_[k];
     p.inv_inertia[k] *= copies_[k];
   }
+  change_.resize(p.owned);
 }
 
 void GhostLayer::restore_masses(Particles& p) const {
@@ -151,60 +161,76 @@ void GhostLayer::restore_masses(Particles& p) const {
 
 void GhostLayer::remember_velocities(const Particles& p) {
   if (comm_.size() == 1) return;
-  remembered_.resize(p.size());
-  for (std::size_t k = 0; k < p.size(); ++k) remembered_[k] = {p.vx[k], p.vy[k], p.vz[k], p.wx[k], p.wy[k], p.wz[k]};
+  // Only what the exchange touches: the shared owned grains and the ghosts.
+  const std::size_t ns = shared_.size();
+  remembered_.resize(ns + p.size() - p.owned);
+  for (std::size_t n = 0; n < ns; ++n) {
+    const std::uint32_t k = shared_[n];
+    remembered_[n] = {p.vx[k], p.vy[k], p.vz[k], p.wx[k], p.wy[k], p.wz[k]};
+  }
+  for (std::size_t k = p.owned; k < p.size(); ++k)
+    remembered_[ns + k - p.owned] = {p.vx[k], p.vy[k], p.vz[k], p.wx[k], p.wy[k], p.wz[k]};
 }
 
 void GhostLayer::reduce_and_refresh(Particles& p) {
   const int P = comm_.size();
   if (P == 1) return;
+  const std::size_t ns = shared_.size();
   // ghost corrections back to the owners, in the order the owners sent the copies
-  std::vector<std::vector<Velocity>> corrections(P);
+  corrections_.resize(P);
   std::size_t bytes = 0;
   int messages = 0;
   for (int r = 0; r < P; ++r) {
+    corrections_[r].resize(ghost_count_[r]);
     for (std::size_t g = 0; g < ghost_count_[r]; ++g) {
       const std::size_t k = ghost_first_[r] + g;
-      const Velocity& v0 = remembered_[k];
-      corrections[r].push_back(
-          {p.vx[k] - v0.vx, p.vy[k] - v0.vy, p.vz[k] - v0.vz, p.wx[k] - v0.wx, p.wy[k] - v0.wy, p.wz[k] - v0.wz});
+      const Velocity& v0 = remembered_[ns + k - p.owned];
+      corrections_[r][g] = {p.vx[k] - v0.vx, p.vy[k] - v0.vy, p.vz[k] - v0.vz,
+                            p.wx[k] - v0.wx, p.wy[k] - v0.wy, p.wz[k] - v0.wz};
     }
-    bytes += corrections[r].size() * sizeof(Velocity);
-    messages += corrections[r].empty() ? 0 : 1;
+    bytes += corrections_[r].size() * sizeof(Velocity);
+    messages += corrections_[r].empty() ? 0 : 1;
   }
   std::vector<std::size_t> from_ghosts(P), to_ghosts(P);
   for (int r = 0; r < P; ++r) from_ghosts[r] = send_[r].size(), to_ghosts[r] = ghost_count_[r];
-  const auto received = comm_.exchange(corrections, from_ghosts);
-  // Owners of grains solved on several ranks: start + (own change + copies' changes) / n,
-  // the copies added in rank order.
-  std::vector<Velocity> change(p.owned);
-  for (std::size_t k = 0; k < p.owned; ++k) {
-    const Velocity& v0 = remembered_[k];
-    change[k] = {p.vx[k] - v0.vx, p.vy[k] - v0.vy, p.vz[k] - v0.vz, p.wx[k] - v0.wx, p.wy[k] - v0.wy, p.wz[k] - v0.wz};
+  const auto received = comm_.exchange(corrections_, from_ghosts);
+  // Grains solved (also) elsewhere: start + (own change + copies' changes) / n, the copies
+  // added in rank order. A grain solved on this rank only keeps its sweep's result (its
+  // copies elsewhere were not touched, their corrections are zero).
+  for (std::size_t n = 0; n < ns; ++n) {
+    const std::uint32_t k = shared_[n];
+    const Velocity& v0 = remembered_[n];
+    change_[k] = {p.vx[k] - v0.vx, p.vy[k] - v0.vy, p.vz[k] - v0.vz, p.wx[k] - v0.wx, p.wy[k] - v0.wy, p.wz[k] - v0.wz};
   }
   for (int r = 0; r < P; ++r)
     for (std::size_t n = 0; n < received[r].size(); ++n) {
-      Velocity& d = change[send_[r][n]];
+      const std::uint32_t k = send_[r][n];
+      if (!is_shared_[k]) continue;
+      Velocity& d = change_[k];
       const Velocity& c = received[r][n];
       d.vx += c.vx, d.vy += c.vy, d.vz += c.vz, d.wx += c.wx, d.wy += c.wy, d.wz += c.wz;
     }
-  for (std::size_t k = 0; k < p.owned; ++k) {
-    if (copies_[k] <= 1) continue;  // solved here only: the sweep's result stands
+  for (std::size_t n = 0; n < ns; ++n) {
+    const std::uint32_t k = shared_[n];
     const double inv = 1.0 / copies_[k];
-    const Velocity& v0 = remembered_[k];
-    const Velocity& d = change[k];
+    const Velocity& v0 = remembered_[n];
+    const Velocity& d = change_[k];
     p.vx[k] = v0.vx + d.vx * inv, p.vy[k] = v0.vy + d.vy * inv, p.vz[k] = v0.vz + d.vz * inv;
     p.wx[k] = v0.wx + d.wx * inv, p.wy[k] = v0.wy + d.wy * inv, p.wz[k] = v0.wz + d.wz * inv;
   }
   // owners' velocities to every ghost copy
-  std::vector<std::vector<Velocity>> fresh(P);
+  fresh_.resize(P);
   for (int r = 0; r < P; ++r) {
-    for (std::uint32_t k : send_[r]) fresh[r].push_back({p.vx[k], p.vy[k], p.vz[k], p.wx[k], p.wy[k], p.wz[k]});
-    bytes += fresh[r].size() * sizeof(Velocity);
-    messages += fresh[r].empty() ? 0 : 1;
+    fresh_[r].resize(send_[r].size());
+    for (std::size_t n = 0; n < send_[r].size(); ++n) {
+      const std::uint32_t k = send_[r][n];
+      fresh_[r][n] = {p.vx[k], p.vy[k], p.vz[k], p.wx[k], p.wy[k], p.wz[k]};
+    }
+    bytes += fresh_[r].size() * sizeof(Velocity);
+    messages += fresh_[r].empty() ? 0 : 1;
   }
   count(bytes, messages);
-  const auto back = comm_.exchange(fresh, to_ghosts);
+  const auto back = comm_.exchange(fresh_, to_ghosts);
   for (int r = 0; r < P; ++r)
     for (std::size_t g = 0; g < back[r].size(); ++g) {
       const std::size_t k = ghost_first_[r] + g;

@@ -49,8 +49,12 @@ class GhostLayer {
   const Communicator& comm_;
   std::vector<std::vector<std::uint32_t>> send_;  // owned indices copied to each rank
   std::vector<std::size_t> ghost_first_, ghost_count_;  // ghost block of each source rank
-  std::vector<Velocity> remembered_;           // all locally relevant, at the sweep's start
   std::vector<std::uint32_t> copies_;          // ranks solving contacts of each local grain
+  std::vector<std::uint32_t> shared_;          // owned grains with contacts solved on other ranks
+  std::vector<char> is_shared_;
+  std::vector<Velocity> remembered_;           // shared grains, then ghosts, at the sweep's start
+  std::vector<Velocity> change_;               // per owned grain; only shared entries are used
+  std::vector<std::vector<Velocity>> corrections_, fresh_;
   std::vector<double> true_inv_mass_, true_inv_inertia_;
   std::uint64_t bytes_sent_ = 0, messages_sent_ = 0, migrated_ = 0;
   void count(std::size_t bytes_per_rank_total, int messages);
