@@ -29,24 +29,33 @@ set -uo pipefail
 exe=${WETCD_EXE:-build/wetcd}
 ntasks=${SLURM_NTASKS:-2}
 
-# USR1 (sent by Slurm --signal=B:USR1@SECONDS to this shell only) and TERM (Slurm at the time
-# limit, scancel) are passed on to mpirun as USR1, which mpirun forwards to the ranks; wetcd then
-# writes a checkpoint on all ranks and exits with code 3. (USR1 rather than TERM: wetcd treats
-# both alike, and a second TERM makes mpirun kill the ranks at once.)
-# wetcd catches the signals only once it has set up the run (read the scene or the checkpoint,
-# distributed the grains), just after it writes OUTPUT/scene.resolved.yaml; a signal before that
-# kills a rank without a checkpoint, and one before mpirun has started the ranks is lost. So a
-# signal is held until that file is newer than the launch of mpirun. A signal that comes before
-# mpirun is launched stops the job at once with exit code 3 (nothing was run, nothing is lost).
+# Signals. USR1 (sent by Slurm, --signal=B:USR1@SECONDS, to this shell only) is passed on to
+# mpirun, which forwards it to the ranks; wetcd then writes a checkpoint on all ranks and exits
+# with code 3. wetcd catches it only once it has set up the run (read the scene or the
+# checkpoint, distributed the grains), just after it writes OUTPUT/scene.resolved.yaml: a signal
+# before that kills a rank without a checkpoint, and one before mpirun has started the ranks is
+# lost. So a USR1 is held until that file is newer than the launch of mpirun; one that comes
+# before mpirun is launched stops the job at once with exit code 3 (nothing run, nothing lost).
+# TERM (scancel, the time limit) is not passed on: Slurm sends it to every process of the job,
+# mpirun forwards it too, and wetcd checkpoints; another signal to mpirun at that moment makes it
+# kill the ranks before they have. mpirun then exits with 1 whatever the ranks did, so after a
+# TERM the script reports 3 where this job wrote a checkpoint.
 pid=""
 interrupted=""
+terminated=""
 launched=$(mktemp)
 trap 'rm -f "$launched"' EXIT
+# shellcheck disable=SC2317  # called by the traps below
 forward() {
   interrupted=1
   if [ -z "$pid" ]; then
     echo "wetcd.sbatch: $(date +%T) got SIG$1 before wetcd was started; wetcd exit code 3"
     exit 3
+  fi
+  if [ "$1" = TERM ]; then
+    terminated=1
+    echo "wetcd.sbatch: $(date +%T) got SIGTERM (scancel or the time limit); waiting for wetcd"
+    return
   fi
   if ! [ "$WETCD_OUTPUT/scene.resolved.yaml" -nt "$launched" ]; then
     echo "wetcd.sbatch: $(date +%T) got SIG$1 while wetcd is starting; holding it"
@@ -55,8 +64,8 @@ forward() {
     done
     sleep 1
   fi
-  echo "wetcd.sbatch: $(date +%T) got SIG$1, sending SIGUSR1 to mpirun (pid $pid)"
-  kill -USR1 "$pid" 2>/dev/null
+  echo "wetcd.sbatch: $(date +%T) got SIG$1, sending it to mpirun (pid $pid)"
+  kill -"$1" "$pid" 2>/dev/null
 }
 trap 'forward USR1' USR1
 trap 'forward TERM' TERM
@@ -86,5 +95,10 @@ while :; do
   rc=$?
   [ -z "$interrupted" ] && break
 done
+if [ -n "$terminated" ] && [ "$rc" -ne 0 ] &&
+   [ -n "$(find "$WETCD_OUTPUT" -maxdepth 1 -name 'checkpoint_*.h5' -newer "$launched" 2>/dev/null)" ]; then
+  echo "wetcd.sbatch: mpirun exit code $rc after SIGTERM, and this job wrote a checkpoint"
+  rc=3
+fi
 echo "wetcd.sbatch: $(date +%T) wetcd exit code $rc"
 exit "$rc"

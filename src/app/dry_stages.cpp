@@ -18,10 +18,6 @@ NeighbourSearch::NeighbourSearch(std::shared_ptr<parallel::Context> ctx, const D
 void NeighbourSearch::run(SimulationState& s) {
   Particles& p = s.particles;
   parallel::Context& ctx = *ctx_;
-  if (ctx.comm.size() > 1 && s.step > 0 && s.step % ctx.rebalance_every == 0) {
-    ctx.last_imbalance = ctx.decomposition.imbalance(p, s.contacts);
-    if (ctx.last_imbalance > ctx.imbalance_threshold) ctx.decomposition.partition(p, s.contacts, false);
-  }
   // Per-pair state travels keyed by global ids, with the owner of the lower id.
   if (s.pending_records) {
     records_.swap(s.pending_contacts);
@@ -51,6 +47,13 @@ void NeighbourSearch::run(SimulationState& s) {
   detection_.detect(p, s.walls, margin, s.contacts, s.wall_contacts, next_, next_walls_);
   std::swap(s.contacts, next_);
   std::swap(s.wall_contacts, next_walls_);
+  // Load check on this step's contacts; a new partition takes effect at the next step's
+  // migration. (Deciding on freshly built data, not on last step's, lets a restart make the
+  // same decision as the uninterrupted run.)
+  if (ctx.comm.size() > 1 && (s.step + 1) % ctx.rebalance_every == 0) {
+    ctx.last_imbalance = ctx.decomposition.imbalance(p, s.contacts);
+    if (ctx.last_imbalance > ctx.imbalance_threshold) ctx.decomposition.partition(p, s.contacts, false);
+  }
 }
 
 void PredictFreeVelocities::run(SimulationState& s) {

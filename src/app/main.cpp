@@ -94,6 +94,7 @@ int main(int argc, char** argv) {
   }
 
   wetcd::PetscSession session(argv[0], cl.petsc);
+  wetcd::install_stop_signal_handlers();  // after PETSc, which installs handlers of its own
   int rank = 0;
   MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   int code = wetcd::kDone;

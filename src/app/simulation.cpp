@@ -65,6 +65,11 @@ std::vector<Wall> make_walls(const scene::Scene& s) {
 
 }  // namespace
 
+void install_stop_signal_handlers() {
+  std::signal(SIGTERM, on_stop_signal);
+  std::signal(SIGUSR1, on_stop_signal);
+}
+
 Simulation::Simulation(scene::Scene scene, RunOptions options, MPI_Comm comm)
     : scene_(std::move(scene)), options_(std::move(options)), comm_(comm) {
   MPI_Comm_rank(comm_, &rank_);
@@ -74,9 +79,13 @@ Simulation::Simulation(scene::Scene scene, RunOptions options, MPI_Comm comm)
   state_.gravity = scene_.gravity;
   state_.dt = scene_.dt;
   state_.walls = make_walls(scene_);
+  std::vector<std::int32_t> saved_owners;
+  int saved_ranks = 0;
   if (!options_.restart.empty()) {
     const io::StateRecord r = io::read_state_file(options_.restart, comm_);
     restore(r);
+    saved_owners = r.bin_owner;
+    saved_ranks = r.ranks;
   } else {
     build_particles();
   }
@@ -101,15 +110,17 @@ Simulation::Simulation(scene::Scene scene, RunOptions options, MPI_Comm comm)
   ctx_ = std::make_shared<parallel::Context>(comm_, state_.domain, bin_edge);
   ctx_->imbalance_threshold = scene_.imbalance_threshold;
   ctx_->rebalance_every = scene_.rebalance_every;
-  distribute();
+  // A restart on the rank count that wrote the checkpoint continues with its partition.
+  const bool same_partition = saved_ranks == ranks_ && ctx_->decomposition.adopt(saved_owners);
+  distribute(!same_partition);
   step_start_ = std::make_shared<StepStart>();
   add_dry_stages(pipeline_, scene_, state_, ctx_, step_start_, rmax, bin_edge - 2 * rmax);
 }
 
-void Simulation::distribute() {
+void Simulation::distribute(bool partition) {
   // Every rank built or read the same particles; the decomposition (METIS) picks each rank's.
   Particles& p = state_.particles;
-  ctx_->decomposition.partition(p, ContactSet{}, true);
+  if (partition) ctx_->decomposition.partition(p, ContactSet{}, true);
   if (ranks_ == 1) return;
   Particles mine;
   for (std::size_t k = 0; k < p.size(); ++k)
@@ -406,7 +417,8 @@ io::StateRecord Simulation::record(bool from_step_start) const {
     r.wall_contact_wall.push_back(q.wall);
     r.wall_contact_impulse.insert(r.wall_contact_impulse.end(), {q.rx, q.ry, q.rz});
   }
-  if (rank_ == 0) {  // the walls are the same on every rank; rank 0 writes them
+  if (rank_ == 0) {  // the walls and the partition are the same on every rank; rank 0 writes them
+    r.bin_owner.assign(ctx_->decomposition.owners().begin(), ctx_->decomposition.owners().end());
     for (const Wall& wall : b ? b->walls : state_.walls) {
       r.wall_name.push_back(wall.name);
       for (int a = 0; a < 3; ++a) {
@@ -508,9 +520,9 @@ int Simulation::run() {
     }
     fs::rename(path + ".tmp", path);
   }
-  g_stop_signal = 0;
-  std::signal(SIGTERM, on_stop_signal);
-  std::signal(SIGUSR1, on_stop_signal);
+  // A signal that came during set-up (handlers are installed by main before it) stops the
+  // run at its first step boundary.
+  install_stop_signal_handlers();
   auto seconds = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count(); };
   const auto& out = scene_.output;
   while (state_.step < scene_.steps) {

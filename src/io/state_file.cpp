@@ -93,6 +93,10 @@ void write_datasets(Hdf5File& file, const StateRecord& s, bool film_in_file) {
   file.write_2d<double>("/walls/position", s.wall_position, 3, walls);
   file.write_2d<double>("/walls/velocity", s.wall_velocity, 3, walls);
   file.write_2d<double>("/walls/force", s.wall_force, 3, walls);
+
+  const RowRange bins = distribute_rows(comm, s.bin_owner.size());
+  file.create_group("/decomposition");
+  file.write_1d<std::int32_t>("/decomposition/bin_owner", s.bin_owner, bins);
 }
 
 void write_root_attributes(Hdf5File& file, const StateRecord& s, const std::string& kind) {
@@ -213,6 +217,8 @@ StateRecord read_open_file(const Hdf5File& file, std::string& label) {
   s.wall_position = reader.table<double>("/walls/position", 3, w);
   s.wall_velocity = reader.table<double>("/walls/velocity", 3, w);
   s.wall_force = reader.table<double>("/walls/force", 3, w);
+
+  if (file.exists("/decomposition/bin_owner")) s.bin_owner = file.read<std::int32_t>("/decomposition/bin_owner");
 
   for (std::uint32_t wall : s.wall_contact_wall)
     if (wall >= w)

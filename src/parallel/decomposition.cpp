@@ -52,6 +52,14 @@ std::uint32_t BinGrid::bin_of(double x, double y, double z) const {
 Decomposition::Decomposition(const Domain& domain, double bin_edge, const Communicator& comm)
     : comm_(comm), grid_(domain, bin_edge), owner_(grid_.bins(), 0) {}
 
+bool Decomposition::adopt(const std::vector<std::int32_t>& owners) {
+  if (owners.size() != owner_.size()) return false;
+  for (std::int32_t o : owners)
+    if (o < 0 || o >= comm_.size()) return false;
+  owner_.assign(owners.begin(), owners.end());
+  return true;
+}
+
 double Decomposition::imbalance(const Particles& p, const ContactSet& c) const {
   if (comm_.size() == 1) return 1.0;
   const double load = double(p.owned + c.size());

@@ -5,14 +5,16 @@ so it is signalled while wetcd runs, checkpoints and exits with code 3; the seco
 restarts from that checkpoint and finishes the scene (exit 0). Its end state must equal a plain
 mpirun restart from the same checkpoint bit for bit, and an uninterrupted `mpirun -n 2` run.
 
-slurmctld checks time limits and --signal times every 30 s (PERIODIC_TIMEOUT), and sends the
-signal at the first check that is past "end - 40 s - 30 s", so the first link is signalled 0 to
-30 s after it starts. The scene is made long enough for that: a short plain run measures the
-speed of this machine and the number of steps is chosen for about SCENE_SECONDS on 2 ranks.
+slurmctld looks at time limits and --signal times only every 30 s (PERIODIC_TIMEOUT; it logs
+"Testing job time limits" at debug2), and sends the signal at the first look past
+"end - 40 s - 30 s", that is at the first look after the job started. So the test reads those
+looks from the log and submits the first link SIGNAL_AFTER_S seconds before one: then the signal
+comes at a known time, whatever the speed of the machine, and the scene need not be long.
 
 Needs the Debian packages slurm-wlm and munge (scripts/install_deps.sh installs them) and root
 (slurmd runs the jobs); skipped without them, except where the environment variable CI is set.
 """
+import datetime
 import os
 import re
 import shutil
@@ -30,8 +32,10 @@ import pytest
 REPO_ROOT = Path(__file__).resolve().parents[2]
 JOBS = REPO_ROOT / "jobs"
 TOOLS = ("munged", "slurmctld", "slurmd", "sbatch", "squeue", "sinfo", "scontrol", "scancel", "mpirun")
-SCENE_SECONDS = 45  # wall time of the whole scene on 2 ranks; the first link is signalled by 31 s
-CHAIN_DEADLINE_S = 240
+STEPS = 120000  # about 65 s on 2 ranks of an idle 2-core machine: the first link cannot finish before its signal (at most 50 s in)
+SIGNAL_AFTER_S = 8  # the first link is signalled about this long after it is submitted
+PERIODIC_TIMEOUT_S = 30  # slurmctld's period for time limits and --signal
+CHAIN_DEADLINE_S = 600
 
 SCENE = """\
 name: chain
@@ -104,6 +108,28 @@ class Cluster:
         out = self.cmd("scontrol", "-o", "show", "job", job_id, check=False).stdout
         return dict(re.findall(r"(\w+)=(\S*)", out))
 
+    def time_limit_looks(self):
+        """When slurmctld looked at time limits and --signal times (epoch seconds, from its log)."""
+        looks = []
+        for line in _tail(self.root / "slurmctld.log", 10**8).splitlines():
+            m = re.match(r"\[([0-9T:.-]+)\] debug2: Testing job time limits", line)
+            if m:
+                looks.append(datetime.datetime.fromisoformat(m.group(1)).timestamp())
+        return looks
+
+    def next_time_limit_look(self, after):
+        """The first time slurmctld will look at time limits after `after`, from its last look
+        (it looks every 30 s, give or take a second); waits for a first look if there was none."""
+        deadline = time.time() + 2 * PERIODIC_TIMEOUT_S
+        while not (looks := self.time_limit_looks()):
+            if time.time() > deadline:
+                pytest.fail("slurmctld logged no \"Testing job time limits\" line\n" + self.report())
+            time.sleep(0.5)
+        look = looks[-1]
+        while look < after:
+            look += PERIODIC_TIMEOUT_S
+        return look
+
     def report(self):
         parts = []
         for name in ("munged.out", "slurmctld.log", "slurmctld.out", "slurmd.log", "slurmd.out"):
@@ -154,7 +180,7 @@ SlurmctldPidFile={root}/slurmctld.pid
 SlurmdPidFile={root}/slurmd.pid
 SlurmctldLogFile={root}/slurmctld.log
 SlurmdLogFile={root}/slurmd.log
-SlurmctldDebug=info
+SlurmctldDebug=debug2
 SlurmdDebug=info
 ProctrackType=proctrack/linuxproc
 TaskPlugin=task/none
@@ -227,14 +253,6 @@ def mpirun2(wetcd_exe, args, timeout=300):
     return time.time() - t0
 
 
-def wall_seconds(out):
-    """{step: wall seconds} from a run's series.csv."""
-    lines = (Path(out) / "series.csv").read_text().splitlines()
-    header = lines[0].split(",")
-    i, w = header.index("step"), header.index("wall_seconds")
-    return {int(r.split(",")[i]): float(r.split(",")[w]) for r in lines[1:]}
-
-
 def particles(path):
     with h5py.File(path, "r") as f:
         return {k: f["particles"][k][()] for k in ("id", "position", "velocity", "angular_velocity")}
@@ -246,8 +264,9 @@ def job_exit_code(cluster, job_id, output):
     said = re.findall(r"wetcd exit code (\d+)", _tail(output, 10**7))
     from_file = int(said[-1]) if said else None
     code = None
-    acct = cluster.cmd("sacct", "-n", "-P", "-X", "-j", job_id, "-o", "ExitCode", check=False)
-    if acct.returncode == 0 and re.match(r"\d+:\d+", acct.stdout.strip()):
+    acct = cluster.cmd("sacct", "-n", "-P", "-X", "-j", job_id, "-o", "ExitCode", check=False) \
+        if shutil.which("sacct") else None
+    if acct is not None and acct.returncode == 0 and re.match(r"\d+:\d+", acct.stdout.strip()):
         code = int(acct.stdout.strip().split(":")[0])
     elif "ExitCode" in (record := cluster.job(job_id)):
         code = int(record["ExitCode"].split(":")[0])
@@ -261,23 +280,19 @@ def job_exit_code(cluster, job_id, output):
 def chain(slurm, wetcd_exe, tmp_path_factory):
     tmp = tmp_path_factory.mktemp("slurm_chain")
     t_start = time.time()
-    # How fast is this machine? The pour settles by step ~500; after that a step costs about
-    # the same, so 700 steps give the rate to choose the number of steps from.
-    probe = tmp / "probe.yaml"
-    probe.write_text(SCENE.format(steps=700))
-    mpirun2(wetcd_exe, ["run", probe, "--output", tmp / "probe"])
-    w = wall_seconds(tmp / "probe")
-    rate = (w[700] - w[500]) / 200
-    steps = 700 + int((SCENE_SECONDS - w[700]) / rate)
-    steps = max(1000, min(40000, steps // 50 * 50))
     scene = tmp / "chain.yaml"
-    scene.write_text(SCENE.format(steps=steps))
+    scene.write_text(SCENE.format(steps=STEPS))
+    # The uninterrupted run first, while slurmctld comes to its first time-limit look.
+    t_whole = mpirun2(wetcd_exe, ["run", scene, "--output", tmp / "whole"])
 
     out = tmp / "out"
     env = dict(slurm.env, WETCD_SCENE=str(scene), WETCD_OUTPUT=str(out), WETCD_EXE=str(wetcd_exe),
                MPIRUN_FLAGS=" ".join(MPIRUN_FLAGS))
     env.pop("WETCD_ARGS", None)
     outputs = str(tmp / "slurm-%j.out")
+    look = slurm.next_time_limit_look(after=time.time() + SIGNAL_AFTER_S + 1)
+    time.sleep(max(0.0, look - SIGNAL_AFTER_S - time.time()))
+    t_submit = time.time()
     submitted = slurm.cmd("bash", JOBS / "restart_chain.sh", "2", "--time=1", "--signal=B:USR1@40",
                           f"--output={outputs}", env=env, cwd=REPO_ROOT)
     ids = submitted.stdout.split()
@@ -288,7 +303,6 @@ def chain(slurm, wetcd_exe, tmp_path_factory):
     # Only the first link is to be stopped by the signal: give the second one time to finish.
     slurm.cmd("scontrol", "update", f"JobId={ids[1]}", "TimeLimit=5")
 
-    t_submit = time.time()
     deadline = t_submit + CHAIN_DEADLINE_S
     while True:
         queued = slurm.cmd("squeue", "-h", "-j", ",".join(ids), "-o", "%i %T", check=False).stdout
@@ -301,20 +315,19 @@ def chain(slurm, wetcd_exe, tmp_path_factory):
     records = [slurm.job(i) for i in ids]
     codes = [job_exit_code(slurm, i, o) for i, o in zip(ids, slurm.job_outputs)]
 
-    # The first link's checkpoint, restarted outside Slurm, and the whole scene in one go.
+    # The first link's checkpoint, restarted outside Slurm.
     stopped = sorted(out.glob("checkpoint_*.h5"))
     plain = tmp / "plain"
     plain.mkdir()
+    t_plain = 0.0
     if len(stopped) == 2:
         shutil.copy(stopped[0], plain)
-        mpirun2(wetcd_exe, ["run", scene, "--output", plain, "--restart", plain / stopped[0].name])
-    t0 = time.time()
-    mpirun2(wetcd_exe, ["run", scene, "--output", tmp / "whole"])
-    t_whole = time.time() - t0
-    print(f"\nscene: {steps} steps; uninterrupted mpirun -n 2: {t_whole:.1f} s; chain of 2 jobs "
-          f"(submit to end): {t_chain:.1f} s; links ran {[r.get('RunTime') for r in records]}, "
-          f"exit codes {codes}; fixture total {time.time() - t_start:.1f} s")
-    return dict(ids=ids, codes=codes, records=records, steps=steps, out=out, plain=plain,
+        t_plain = mpirun2(wetcd_exe, ["run", scene, "--output", plain, "--restart", plain / stopped[0].name])
+    print(f"\nscene: {STEPS} steps; uninterrupted mpirun -n 2: {t_whole:.1f} s; chain of 2 jobs "
+          f"(submit to end): {t_chain:.1f} s, links ran {[r.get('RunTime') for r in records]}, exit codes "
+          f"{codes}, first stopped at {stopped[0].name if stopped else None}; plain restart: {t_plain:.1f} s; "
+          f"fixture total {time.time() - t_start:.1f} s")
+    return dict(ids=ids, codes=codes, records=records, steps=STEPS, out=out, plain=plain,
                 whole=tmp / "whole", outputs=slurm.job_outputs, slurm=slurm)
 
 
@@ -354,12 +367,6 @@ def test_chain_equals_a_plain_restart_from_the_same_checkpoint_bitwise(chain):
         assert np.array_equal(a[k], b[k]), k
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "wetcd: a restart on 2 ranks does not continue bit for bit: the bin-to-rank decomposition is "
-    "not in the checkpoint; on restart Simulation::distribute() re-partitions from the "
-    "checkpoint's positions without contact weights (ContactSet{}), and the first rebalance "
-    "check after it sees no contacts yet (they are still pending records), so the ranks own "
-    "other bins than in the uninterrupted run and the block Gauss-Seidel sweeps differ"))
 def test_chain_matches_the_uninterrupted_run_bitwise(chain):
     name = f"checkpoint_{chain['steps']:08d}.h5"
     a, b = particles(chain["out"] / name), particles(chain["whole"] / name)

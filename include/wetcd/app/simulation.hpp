@@ -27,6 +27,10 @@ struct RunOptions {
 
 enum ExitCode { kDone = 0, kBadInput = 1, kRuntimeFailure = 2, kStoppedBySignal = 3 };
 
+// SIGTERM and SIGUSR1 set a flag that the run checks between steps (checkpoint, exit 3).
+// main installs them as early as it can, so that a signal during set-up is not lost.
+void install_stop_signal_handlers();
+
 class Simulation {
  public:
   Simulation(scene::Scene scene, RunOptions options, MPI_Comm comm);
@@ -53,7 +57,9 @@ class Simulation {
  private:
   void build_particles();
   void restore(const io::StateRecord& r);
-  void distribute();  // keeps this rank's share of the (replicated) set-up particles
+  // Keeps this rank's share of the (replicated) set-up particles, partitioning first unless a
+  // checkpoint's partition was adopted.
+  void distribute(bool partition);
   void validate_initial_state() const;
   void write_checkpoint(bool from_step_start);
   void write_snapshot();

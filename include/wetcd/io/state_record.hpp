@@ -39,6 +39,10 @@ struct StateRecord {
   std::vector<double> wall_velocity;  // W*3
   std::vector<double> wall_force;     // W*3, exerted by the grains on the wall
 
+  // /decomposition/bin_owner: the rank owning each bin when the file was written (rank 0's
+  // rows; empty on the others). A restart on the same rank count continues with it.
+  std::vector<std::int32_t> bin_owner;
+
   std::size_t particle_count() const { return id.size(); }
 };
 

@@ -40,6 +40,10 @@ class Decomposition {
   // max over ranks of (particles + contacts) / mean; collective.
   double imbalance(const Particles& p, const ContactSet& c) const;
   std::uint64_t partitions() const { return partitions_; }
+  const std::vector<int>& owners() const { return owner_; }
+  // Takes a partition written by a run on the same rank count and bin grid; false if it
+  // does not fit (then the caller partitions afresh).
+  bool adopt(const std::vector<std::int32_t>& owners);
 
  private:
   const Communicator& comm_;
