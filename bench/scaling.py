@@ -28,6 +28,7 @@ def main():
     ap.add_argument("--steps", type=int, default=20)
     ap.add_argument("--layers", type=int, default=10)
     ap.add_argument("--ranks", default="1,2")
+    ap.add_argument("--skin", type=float, default=1.0, help="parallel.skin (ghost depth beyond the range, in R)")
     args = ap.parse_args()
     side = int(round((args.n / args.layers) ** 0.5))
     n = side * side * args.layers
@@ -47,6 +48,7 @@ contact: {{friction: 0.5}}
 solver: {{tolerance: 1e-4, max_iterations: 200}}
 time: {{dt: 0.01, steps: {args.steps}}}
 output: {{every: 1}}
+parallel: {{skin: {args.skin}}}
 """)
     rows = []
     for ranks in [int(r) for r in args.ranks.split(",")]:
@@ -59,7 +61,7 @@ output: {{every: 1}}
         seconds = sum(prof["stages"].values()) / prof["steps"]
         rows.append((ranks, seconds, s["iterations"][1:].mean(), s["contacts"][-1],
                      prof["bytes_sent"] / prof["steps"] / ranks, prof["messages_sent"] / prof["steps"] / ranks))
-    print(f"{n} grains, {args.steps} steps, tolerance 1e-4")
+    print(f"{n} grains, {args.steps} steps, tolerance 1e-4, skin {args.skin} R")
     print("| ranks | s/step | sweeps/step | contacts | bytes/step/rank | messages/step/rank | efficiency |")
     print("|---:|---:|---:|---:|---:|---:|---:|")
     for ranks, sec, sweeps, contacts, b, m in rows:

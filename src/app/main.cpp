@@ -10,6 +10,7 @@
 #include "wetcd/app/petsc_session.hpp"
 #include "wetcd/app/simulation.hpp"
 #include "wetcd/core/errors.hpp"
+#include "wetcd/parallel/communicator.hpp"
 #include "wetcd/scene/parameter_table.hpp"
 
 namespace {
@@ -95,8 +96,7 @@ int main(int argc, char** argv) {
 
   wetcd::PetscSession session(argv[0], cl.petsc);
   wetcd::install_stop_signal_handlers();  // after PETSc, which installs handlers of its own
-  int rank = 0;
-  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  const int rank = wetcd::parallel::Communicator(MPI_COMM_WORLD).rank();
   int code = wetcd::kDone;
   try {
     wetcd::RunOptions options;

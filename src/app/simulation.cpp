@@ -72,8 +72,8 @@ void install_stop_signal_handlers() {
 
 Simulation::Simulation(scene::Scene scene, RunOptions options, MPI_Comm comm)
     : scene_(std::move(scene)), options_(std::move(options)), comm_(comm) {
-  MPI_Comm_rank(comm_, &rank_);
-  MPI_Comm_size(comm_, &ranks_);
+  rank_ = parallel::Communicator(comm_).rank();
+  ranks_ = parallel::Communicator(comm_).size();
   if (options_.output_dir.empty()) options_.output_dir = (fs::path("out") / scene_.name).string();
   state_.domain = make_domain(scene_);
   state_.gravity = scene_.gravity;
@@ -101,11 +101,11 @@ Simulation::Simulation(scene::Scene scene, RunOptions options, MPI_Comm comm)
     }
   }
   validate_initial_state();
-  // Bins of the decomposition: the interaction range plus a skin of one largest radius, the
-  // most a grain may travel (relative to a neighbour) in one step.
+  // Bins of the decomposition: the interaction range plus a skin (parallel.skin largest radii),
+  // the most a grain may travel (relative to a neighbour) in one step.
   double rmin = INFINITY, rmax = 0;
   for (double r : state_.particles.radius) rmin = std::min(rmin, r), rmax = std::max(rmax, r);
-  const double skin = rmax;
+  const double skin = scene_.skin * rmax;
   const double bin_edge = 2 * rmax + scene_.search_margin * rmin + skin;
   ctx_ = std::make_shared<parallel::Context>(comm_, state_.domain, bin_edge);
   ctx_->imbalance_threshold = scene_.imbalance_threshold;

@@ -1,5 +1,7 @@
 #include "wetcd/io/hdf5_handle.hpp"
 
+#include "wetcd/parallel/communicator.hpp"
+
 #include <algorithm>
 #include <cstring>
 
@@ -141,13 +143,8 @@ Hdf5Error::Hdf5Error(const std::string& file, const std::string& object,
       detail_(object.empty() ? problem : object + ": " + problem) {}
 
 RowRange distribute_rows(MPI_Comm comm, std::uint64_t local_rows) {
-  unsigned long long local = local_rows, offset = 0, total = 0;
-  MPI_Exscan(&local, &offset, 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, comm);
-  int rank = 0;
-  MPI_Comm_rank(comm, &rank);
-  if (rank == 0) offset = 0;  // MPI_Exscan leaves rank 0's result undefined
-  MPI_Allreduce(&local, &total, 1, MPI_UNSIGNED_LONG_LONG, MPI_SUM, comm);
-  return {offset, local_rows, total};
+  const parallel::Communicator c(comm);
+  return {c.exclusive_sum(local_rows), local_rows, c.sum(local_rows)};
 }
 
 // ---- file ---------------------------------------------------------------------------------
@@ -289,9 +286,9 @@ void Hdf5File::write_strings(const std::string& dataset, const std::vector<std::
     fail(dataset, "this rank passed " + std::to_string(local.size()) + " strings for " +
                       std::to_string(rows.count) + " rows");
   // One width for the whole dataset: the longest string over all ranks.
-  unsigned long long longest = 0;
-  for (const auto& s : local) longest = std::max<unsigned long long>(longest, s.size());
-  MPI_Allreduce(MPI_IN_PLACE, &longest, 1, MPI_UNSIGNED_LONG_LONG, MPI_MAX, comm_);
+  std::uint64_t longest = 0;
+  for (const auto& s : local) longest = std::max<std::uint64_t>(longest, s.size());
+  longest = parallel::Communicator(comm_).max(longest);
   std::size_t width = std::max<std::size_t>(1, longest);
   DatatypeHandle type = fixed_string_type(width);
   if (!type.valid()) fail(dataset, "cannot create the string type");

@@ -1,5 +1,7 @@
 #include "wetcd/io/state_file.hpp"
 
+#include "wetcd/parallel/communicator.hpp"
+
 #include <filesystem>
 #include <optional>
 #include <stdexcept>
@@ -19,18 +21,7 @@ namespace fs = std::filesystem;
 
 constexpr std::uint32_t kComplete = 1;
 
-int rank_of(MPI_Comm comm) {
-  int rank = 0;
-  MPI_Comm_rank(comm, &rank);
-  return rank;
-}
-
-void broadcast_string(std::string& s, MPI_Comm comm) {
-  unsigned long long size = s.size();
-  MPI_Bcast(&size, 1, MPI_UNSIGNED_LONG_LONG, 0, comm);
-  s.resize(size);
-  if (size > 0) MPI_Bcast(s.data(), static_cast<int>(size), MPI_CHAR, 0, comm);
-}
+int rank_of(MPI_Comm comm) { return parallel::Communicator(comm).rank(); }
 
 std::string size_problem(const char* what, std::size_t got, std::size_t rows, std::size_t columns,
                          const char* rows_of) {
@@ -106,11 +97,12 @@ void write_root_attributes(Hdf5File& file, const StateRecord& s, const std::stri
   double time_dt[2] = {s.time, s.dt};
   int ranks = s.ranks;
   std::string scene_hash = s.scene_hash, scene_name = s.scene_name;
-  MPI_Bcast(&step, 1, MPI_UNSIGNED_LONG_LONG, 0, comm);
-  MPI_Bcast(time_dt, 2, MPI_DOUBLE, 0, comm);
-  MPI_Bcast(&ranks, 1, MPI_INT, 0, comm);
-  broadcast_string(scene_hash, comm);
-  broadcast_string(scene_name, comm);
+  const parallel::Communicator c(comm);
+  c.broadcast(&step, 1);
+  c.broadcast(time_dt, 2);
+  c.broadcast(&ranks, 1);
+  c.broadcast(scene_hash);
+  c.broadcast(scene_name);
 
   file.write_attribute<std::uint64_t>("/", "step", step);
   file.write_attribute<double>("/", "time", time_dt[0]);
@@ -236,11 +228,10 @@ void write_state_file(const std::string& path, const StateRecord& s, MPI_Comm co
   const int rank = rank_of(comm);
 
   // Refuse on every rank together, or the others would wait forever in the collective writes.
-  int has_film = s.film_volume.empty() ? 0 : 1;
-  MPI_Allreduce(MPI_IN_PLACE, &has_film, 1, MPI_INT, MPI_MAX, comm);
-  const std::string problem = layout_problem(s, has_film != 0);
-  int all_fine = problem.empty() ? 1 : 0;
-  MPI_Allreduce(MPI_IN_PLACE, &all_fine, 1, MPI_INT, MPI_MIN, comm);
+  const parallel::Communicator c(comm);
+  const bool has_film = c.any(!s.film_volume.empty());
+  const std::string problem = layout_problem(s, has_film);
+  const bool all_fine = c.all(problem.empty());
   if (!all_fine)
     throw std::invalid_argument(
         kind + " " + path + ": " +
@@ -263,7 +254,7 @@ void write_state_file(const std::string& path, const StateRecord& s, MPI_Comm co
   }
 
   // Every rank has closed its view of the file; only now may it appear under its final name.
-  MPI_Barrier(comm);
+  c.barrier();
   std::string rename_error;
   if (rank == 0) {
     std::error_code error;
@@ -271,7 +262,7 @@ void write_state_file(const std::string& path, const StateRecord& s, MPI_Comm co
     if (error)
       rename_error = "cannot rename " + temporary + " onto " + path + ": " + error.message();
   }
-  broadcast_string(rename_error, comm);
+  c.broadcast(rename_error);
   if (!rename_error.empty())
     throw RuntimeFailure("cannot write " + kind + " " + path + ": " + rename_error);
 }
@@ -296,7 +287,7 @@ StateRecord read_state_file(const std::string& path, MPI_Comm comm) {
       H5Eclear2(H5E_DEFAULT);
     }
   }
-  MPI_Bcast(&verdict, 1, MPI_INT, 0, comm);
+  parallel::Communicator(comm).broadcast(&verdict, 1);
   switch (verdict) {
     case kMissing: throw InputError(label + ": no such file");
     case kNotRegular: throw InputError(label + ": is not a regular file");

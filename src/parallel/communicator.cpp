@@ -40,6 +40,32 @@ double Communicator::max(double v) const {
   return out;
 }
 
+std::uint64_t Communicator::max(std::uint64_t v) const {
+  if (size_ == 1) return v;
+  std::uint64_t out = 0;
+  MPI_Allreduce(&v, &out, 1, MPI_UINT64_T, MPI_MAX, comm_);
+  return out;
+}
+
+std::uint64_t Communicator::exclusive_sum(std::uint64_t v) const {
+  std::uint64_t out = 0;
+  MPI_Exscan(&v, &out, 1, MPI_UINT64_T, MPI_SUM, comm_);
+  return rank_ == 0 ? 0 : out;  // MPI_Exscan leaves rank 0's result undefined
+}
+
+void Communicator::barrier() const { MPI_Barrier(comm_); }
+
+void Communicator::broadcast_bytes(void* data, std::size_t bytes) const {
+  if (size_ > 1 && bytes > 0) MPI_Bcast(data, int(bytes), MPI_BYTE, 0, comm_);
+}
+
+void Communicator::broadcast(std::string& s) const {
+  std::uint64_t size = s.size();
+  broadcast(&size, 1);
+  s.resize(size);
+  broadcast(s.data(), size);
+}
+
 bool Communicator::any(bool v) const {
   if (size_ == 1) return v;
   int in = v ? 1 : 0, out = 0;

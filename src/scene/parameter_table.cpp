@@ -77,6 +77,9 @@ std::vector<Parameter> build_table() {
        "Repartition (METIS) when the largest rank load (grains + contacts) exceeds this multiple of the mean."},
       {"parallel.rebalance_every", VT::Integer, "50", "-", B::AtLeastOne, false,
        "Steps between checks of the load imbalance."},
+      {"parallel.skin", VT::Real, "1.0", "-", B::Positive, false,
+       "Extra depth of the bins (and so of the ghost layer) beyond the interaction range, in units of "
+       "the largest radius: the most a grain may move relative to a neighbour in one step."},
       {"liquid.model", VT::Choice, "none", "-", B::None, false, "Liquid model.", {"none", "pendular", "funicular", "pressure"}},
   };
 }

@@ -417,6 +417,7 @@ Scene build(const Context& ctx, YAML::Node root, const std::string& scene_dir) {
   s.output.checkpoint_every = o["checkpoint_every"].as<std::uint64_t>();
   s.imbalance_threshold = root["parallel"]["imbalance_threshold"].as<double>();
   s.rebalance_every = root["parallel"]["rebalance_every"].as<std::uint64_t>();
+  s.skin = root["parallel"]["skin"].as<double>();
   s.liquid_model = root["liquid"]["model"].as<std::string>();
   if (s.liquid_model != "none")
     ctx.fail("liquid.model", "model '" + s.liquid_model + "' is not available in this version (only 'none')");

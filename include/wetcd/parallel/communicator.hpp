@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstring>
 #include <span>
+#include <string>
 #include <type_traits>
 #include <vector>
 
@@ -24,7 +25,20 @@ class Communicator {
   double sum(double v) const;
   std::uint64_t sum(std::uint64_t v) const;
   double max(double v) const;
+  std::uint64_t max(std::uint64_t v) const;
   bool any(bool v) const;
+  bool all(bool v) const { return !any(!v); }
+  // Sum over the ranks below this one (0 on rank 0).
+  std::uint64_t exclusive_sum(std::uint64_t v) const;
+  void barrier() const;
+
+  // Rank 0's values to every rank.
+  template <class T>
+  void broadcast(T* data, std::size_t count) const {
+    static_assert(std::is_trivially_copyable_v<T>);
+    broadcast_bytes(data, count * sizeof(T));
+  }
+  void broadcast(std::string& s) const;
 
   // Sends send[r] to rank r and returns what every rank sent here, recv[r] from rank r.
   template <class T>
@@ -65,6 +79,7 @@ class Communicator {
 
  private:
   // expected_bytes empty: the counts are exchanged first.
+  void broadcast_bytes(void* data, std::size_t bytes) const;
   std::vector<std::vector<char>> exchange_bytes(const std::vector<std::vector<char>>& send,
                                                 const std::vector<int>& expected_bytes) const;
   MPI_Comm comm_;

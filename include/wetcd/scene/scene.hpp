@@ -67,6 +67,7 @@ struct Scene {
   OutputSpec output;
   double imbalance_threshold = 1.2;
   std::uint64_t rebalance_every = 50;
+  double skin = 1.0;  // ghost skin, in units of the largest radius
   std::string liquid_model = "none";
 
   YAML::Node resolved;       // the scene with defaults filled (what `wetcd check` prints)
