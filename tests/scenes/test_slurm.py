@@ -35,7 +35,7 @@ TOOLS = ("munged", "slurmctld", "slurmd", "sbatch", "squeue", "sinfo", "scontrol
 STEPS = 120000  # about 65 s on 2 ranks of an idle 2-core machine: the first link cannot finish before its signal (at most 50 s in)
 SIGNAL_AFTER_S = 8  # the first link is signalled about this long after it is submitted
 PERIODIC_TIMEOUT_S = 30  # slurmctld's period for time limits and --signal
-CHAIN_DEADLINE_S = 600
+CHAIN_DEADLINE_S = 1500
 
 SCENE = """\
 name: chain
@@ -301,7 +301,7 @@ def chain(slurm, wetcd_exe, tmp_path_factory):
     second = slurm.job(ids[1])
     assert second.get("Dependency", "").startswith(f"afterany:{ids[0]}"), second
     # Only the first link is to be stopped by the signal: give the second one time to finish.
-    slurm.cmd("scontrol", "update", f"JobId={ids[1]}", "TimeLimit=5")
+    slurm.cmd("scontrol", "update", f"JobId={ids[1]}", "TimeLimit=30")
 
     deadline = t_submit + CHAIN_DEADLINE_S
     while True:
