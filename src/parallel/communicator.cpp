@@ -59,6 +59,21 @@ void Communicator::broadcast_bytes(void* data, std::size_t bytes) const {
   if (size_ > 1 && bytes > 0) MPI_Bcast(data, int(bytes), MPI_BYTE, 0, comm_);
 }
 
+void Communicator::exchange_flat_bytes(const void* send, const std::vector<std::size_t>& send_counts, void* recv,
+                                       const std::vector<std::size_t>& recv_counts, std::size_t record) const {
+  std::vector<int> sc(size_), rc(size_), sd(size_), rd(size_);
+  int so = 0, ro = 0;
+  for (int r = 0; r < size_; ++r) {
+    sc[r] = int(send_counts[r] * record);
+    rc[r] = int(recv_counts[r] * record);
+    sd[r] = so;
+    rd[r] = ro;
+    so += sc[r];
+    ro += rc[r];
+  }
+  MPI_Alltoallv(send, sc.data(), sd.data(), MPI_BYTE, recv, rc.data(), rd.data(), MPI_BYTE, comm_);
+}
+
 void Communicator::broadcast(std::string& s) const {
   std::uint64_t size = s.size();
   broadcast(&size, 1);

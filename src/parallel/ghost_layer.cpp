@@ -110,6 +110,8 @@ void GhostLayer::build(Particles& p, const Decomposition& d) {
     ghost_count_[r] = in[r].size();
     for (const auto& rec : in[r]) append(p, rec);
   }
+  send_counts_.resize(P);
+  for (int r = 0; r < P; ++r) send_counts_[r] = send_[r].size();
 }
 
 void GhostLayer::split_masses(Particles& p, const ContactSet& c, const WallContactSet& w) {
@@ -175,25 +177,16 @@ void GhostLayer::remember_velocities(const Particles& p) {
 void GhostLayer::reduce_and_refresh(Particles& p) {
   const int P = comm_.size();
   if (P == 1) return;
-  const std::size_t ns = shared_.size();
-  // ghost corrections back to the owners, in the order the owners sent the copies
-  corrections_.resize(P);
-  std::size_t bytes = 0;
-  int messages = 0;
-  for (int r = 0; r < P; ++r) {
-    corrections_[r].resize(ghost_count_[r]);
-    for (std::size_t g = 0; g < ghost_count_[r]; ++g) {
-      const std::size_t k = ghost_first_[r] + g;
-      const Velocity& v0 = remembered_[ns + k - p.owned];
-      corrections_[r][g] = {p.vx[k] - v0.vx, p.vy[k] - v0.vy, p.vz[k] - v0.vz,
-                            p.wx[k] - v0.wx, p.wy[k] - v0.wy, p.wz[k] - v0.wz};
-    }
-    bytes += corrections_[r].size() * sizeof(Velocity);
-    messages += corrections_[r].empty() ? 0 : 1;
+  const std::size_t ns = shared_.size(), nghost = p.size() - p.owned;
+  // Ghost corrections back to the owners. The ghosts are stored by owner rank, in the order
+  // the owners sent them, so they go out as one array.
+  outgoing_.resize(nghost);
+  for (std::size_t g = 0; g < nghost; ++g) {
+    const std::size_t k = p.owned + g;
+    const Velocity& v0 = remembered_[ns + g];
+    outgoing_[g] = {p.vx[k] - v0.vx, p.vy[k] - v0.vy, p.vz[k] - v0.vz, p.wx[k] - v0.wx, p.wy[k] - v0.wy, p.wz[k] - v0.wz};
   }
-  std::vector<std::size_t> from_ghosts(P), to_ghosts(P);
-  for (int r = 0; r < P; ++r) from_ghosts[r] = send_[r].size(), to_ghosts[r] = ghost_count_[r];
-  const auto received = comm_.exchange(corrections_, from_ghosts);
+  comm_.exchange_flat(outgoing_, ghost_count_, incoming_, send_counts_);
   // Grains solved (also) elsewhere: start + (own change + copies' changes) / n, the copies
   // added in rank order. A grain solved on this rank only keeps its sweep's result (its
   // copies elsewhere were not touched, their corrections are zero).
@@ -202,12 +195,12 @@ void GhostLayer::reduce_and_refresh(Particles& p) {
     const Velocity& v0 = remembered_[n];
     change_[k] = {p.vx[k] - v0.vx, p.vy[k] - v0.vy, p.vz[k] - v0.vz, p.wx[k] - v0.wx, p.wy[k] - v0.wy, p.wz[k] - v0.wz};
   }
+  std::size_t at = 0;
   for (int r = 0; r < P; ++r)
-    for (std::size_t n = 0; n < received[r].size(); ++n) {
-      const std::uint32_t k = send_[r][n];
+    for (std::uint32_t k : send_[r]) {
+      const Velocity& c = incoming_[at++];
       if (!is_shared_[k]) continue;
       Velocity& d = change_[k];
-      const Velocity& c = received[r][n];
       d.vx += c.vx, d.vy += c.vy, d.vz += c.vz, d.wx += c.wx, d.wy += c.wy, d.wz += c.wz;
     }
   for (std::size_t n = 0; n < ns; ++n) {
@@ -218,26 +211,21 @@ void GhostLayer::reduce_and_refresh(Particles& p) {
     p.vx[k] = v0.vx + d.vx * inv, p.vy[k] = v0.vy + d.vy * inv, p.vz[k] = v0.vz + d.vz * inv;
     p.wx[k] = v0.wx + d.wx * inv, p.wy[k] = v0.wy + d.wy * inv, p.wz[k] = v0.wz + d.wz * inv;
   }
-  // owners' velocities to every ghost copy
-  fresh_.resize(P);
-  for (int r = 0; r < P; ++r) {
-    fresh_[r].resize(send_[r].size());
-    for (std::size_t n = 0; n < send_[r].size(); ++n) {
-      const std::uint32_t k = send_[r][n];
-      fresh_[r][n] = {p.vx[k], p.vy[k], p.vz[k], p.wx[k], p.wy[k], p.wz[k]};
-    }
-    bytes += fresh_[r].size() * sizeof(Velocity);
-    messages += fresh_[r].empty() ? 0 : 1;
-  }
-  count(bytes, messages);
-  const auto back = comm_.exchange(fresh_, to_ghosts);
+  // The owners' velocities to every ghost copy, received straight in ghost order.
+  outgoing_.resize(incoming_.size());
+  at = 0;
   for (int r = 0; r < P; ++r)
-    for (std::size_t g = 0; g < back[r].size(); ++g) {
-      const std::size_t k = ghost_first_[r] + g;
-      const Velocity& v = back[r][g];
-      p.vx[k] = v.vx, p.vy[k] = v.vy, p.vz[k] = v.vz;
-      p.wx[k] = v.wx, p.wy[k] = v.wy, p.wz[k] = v.wz;
-    }
+    for (std::uint32_t k : send_[r]) outgoing_[at++] = {p.vx[k], p.vy[k], p.vz[k], p.wx[k], p.wy[k], p.wz[k]};
+  comm_.exchange_flat(outgoing_, send_counts_, incoming_, ghost_count_);
+  for (std::size_t g = 0; g < nghost; ++g) {
+    const std::size_t k = p.owned + g;
+    const Velocity& v = incoming_[g];
+    p.vx[k] = v.vx, p.vy[k] = v.vy, p.vz[k] = v.vz;
+    p.wx[k] = v.wx, p.wy[k] = v.wy, p.wz[k] = v.wz;
+  }
+  int messages = 0;
+  for (int r = 0; r < P; ++r) messages += (send_counts_[r] > 0) + (ghost_count_[r] > 0);
+  count((nghost + outgoing_.size()) * sizeof(Velocity), messages);
 }
 
 }  // namespace wetcd::parallel

@@ -68,6 +68,18 @@ class Communicator {
     return recv;
   }
 
+  // The fast path for exchanges repeated with the same counts (once per NLGS sweep): records
+  // for all ranks in one array (rank 0's first), counts known on both sides, no copies.
+  template <class T>
+  void exchange_flat(const std::vector<T>& send, const std::vector<std::size_t>& send_counts, std::vector<T>& recv,
+                     const std::vector<std::size_t>& recv_counts) const {
+    static_assert(std::is_trivially_copyable_v<T>);
+    std::size_t total = 0;
+    for (std::size_t c : recv_counts) total += c;
+    recv.resize(total);
+    exchange_flat_bytes(send.data(), send_counts, recv.data(), recv_counts, sizeof(T));
+  }
+
   // Every rank gets the concatenation of all ranks' vectors, in rank order.
   template <class T>
   std::vector<T> all_gather(const std::vector<T>& local) const {
@@ -80,6 +92,8 @@ class Communicator {
  private:
   // expected_bytes empty: the counts are exchanged first.
   void broadcast_bytes(void* data, std::size_t bytes) const;
+  void exchange_flat_bytes(const void* send, const std::vector<std::size_t>& send_counts, void* recv,
+                           const std::vector<std::size_t>& recv_counts, std::size_t record) const;
   std::vector<std::vector<char>> exchange_bytes(const std::vector<std::vector<char>>& send,
                                                 const std::vector<int>& expected_bytes) const;
   MPI_Comm comm_;

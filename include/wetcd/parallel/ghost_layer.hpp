@@ -54,7 +54,8 @@ class GhostLayer {
   std::vector<char> is_shared_;
   std::vector<Velocity> remembered_;           // shared grains, then ghosts, at the sweep's start
   std::vector<Velocity> change_;               // per owned grain; only shared entries are used
-  std::vector<std::vector<Velocity>> corrections_, fresh_;
+  std::vector<Velocity> outgoing_, incoming_;  // reused every sweep
+  std::vector<std::size_t> send_counts_;        // send_[r].size()
   std::vector<double> true_inv_mass_, true_inv_inertia_;
   std::uint64_t bytes_sent_ = 0, messages_sent_ = 0, migrated_ = 0;
   void count(std::size_t bytes_per_rank_total, int messages);
