@@ -103,6 +103,8 @@ def main() -> int:
     ap.add_argument("--timeout", type=float, default=600, help="seconds per run")
     ap.add_argument("--workdir", default="/tmp/wetcd_tradeoff")
     ap.add_argument("--results", default=str(ROOT / "bench" / "results"))
+    ap.add_argument("--merge", default="", help="comma-separated CSV files of earlier rows (same columns) "
+                    "to include in the table and plot, e.g. bench/results/tradeoff_tight.csv")
     a = ap.parse_args()
 
     h = region_height(a.count, a.box, a.rsa_fraction)
@@ -147,6 +149,15 @@ def main() -> int:
         if done[key] is not None:
             rows.append({"sweep": sweep, "count": a.count, "tolerance": tol, "dt": dt, **done[key]})
 
+    for path in filter(None, a.merge.split(",")):
+        with open(path, newline="") as f:
+            for r in csv.DictReader(f):
+                row = {k: (v if k == "sweep" else float(v)) for k, v in r.items()}
+                if not any(x["sweep"] == row["sweep"] and x["tolerance"] == row["tolerance"]
+                           and x["dt"] == row["dt"] for x in rows):
+                    rows.append(row)
+    rows.sort(key=lambda r: (r["sweep"] != "tolerance", r["tolerance"] if r["sweep"] == "tolerance" else r["dt"]))
+
     res_dir = Path(a.results)
     res_dir.mkdir(parents=True, exist_ok=True)
     if not rows:
@@ -162,8 +173,8 @@ def main() -> int:
           "| max overlap / R | floor force err (final) | (last 10 % mean) |")
     print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     for r in rows:
-        print(f"| {r['sweep']} | {r['tolerance']:g} | {r['dt']:g} | {r['steps']} | {r['mean_iterations']:.1f} "
-              f"| {r['max_iterations']} | {r['cap_hits']} | {r['wall_seconds']:.2f} | {r['solve_seconds']:.2f} "
+        print(f"| {r['sweep']} | {r['tolerance']:g} | {r['dt']:g} | {int(r['steps'])} | {r['mean_iterations']:.1f} "
+              f"| {int(r['max_iterations'])} | {int(r['cap_hits'])} | {r['wall_seconds']:.2f} | {r['solve_seconds']:.2f} "
               f"| {r['max_overlap_R']:.2e} | {r['force_error_final']:+.2e} | {r['force_error_tail_mean']:+.2e} |")
 
     import matplotlib

@@ -1,4 +1,4 @@
-"""Command line: python -m wetcd_post {series,snapshot,report} ..."""
+"""Command line: python -m wetcd_post {series,snapshot,report,liquid,diffusion} ..."""
 from __future__ import annotations
 
 import argparse
@@ -23,10 +23,15 @@ def _parser() -> argparse.ArgumentParser:
     s = sub.add_parser("report", help="series.png and the last snapshot's snapshot.png in DIR")
     s.add_argument("dir", help="output directory")
     s.add_argument("--axis", choices=("x", "y", "z"), default="y")
+    from .liquid import add_commands
+    add_commands(sub)
     return ap
 
 
 def _run(args) -> int:
+    if args.command in ("liquid", "diffusion"):
+        from .liquid import run_command
+        return run_command(args)
     from .plots import plot_series, plot_snapshot
     from .series import series_path
     from .snapshot import list_snapshots

@@ -22,16 +22,23 @@ void NeighbourSearch::run(SimulationState& s) {
   if (s.pending_records) {
     records_.swap(s.pending_contacts);
     wall_records_.swap(s.pending_wall_contacts);
+    bridge_records_.swap(s.pending_bridges);
     s.pending_contacts.clear();
     s.pending_wall_contacts.clear();
+    s.pending_bridges.clear();
     s.pending_records = false;
   } else {
     parallel::to_records(p, s.contacts, s.wall_contacts, records_, wall_records_);
+    parallel::to_records(p, s.bridges, bridge_records_);
   }
-  ctx.ghosts.migrate(p, ctx.decomposition, records_, wall_records_);
+  ctx.ghosts.migrate(p, ctx.decomposition, records_, wall_records_, bridge_records_);
   if (curve_.compute(p)) p.permute(curve_.order());
   ctx.ghosts.build(p, ctx.decomposition);
   parallel::from_records(p, records_, wall_records_, s.contacts, s.wall_contacts);
+  const std::size_t lost = parallel::from_records(p, bridge_records_, s.bridges);
+  if (ctx.comm.any(lost > 0))
+    throw RuntimeFailure("a liquid bridge's partner grain left the ghost layer in step " + std::to_string(s.step + 1) +
+                         " (its liquid would be lost); reduce time.dt or raise parallel.skin");
 
   // Reach: a fixed margin plus twice the distance the fastest body can travel in one step.
   double vmax2 = 0;
@@ -45,6 +52,19 @@ void NeighbourSearch::run(SimulationState& s) {
     throw RuntimeFailure("grains move up to " + std::to_string(s.dt * speed) + " in step " +
                          std::to_string(s.step + 1) + ", more than the ghost layer covers; reduce time.dt");
   detection_.detect(p, s.walls, margin, s.contacts, s.wall_contacts, next_, next_walls_);
+  if (!s.glued.empty()) {  // a glued grain is part of its wall, not in contact with walls
+    std::size_t kept = 0;
+    for (std::size_t k = 0; k < next_walls_.size(); ++k) {
+      if (s.glued_wall(p.id[next_walls_.particle[k]]) >= 0) continue;
+      next_walls_.wall[kept] = next_walls_.wall[k], next_walls_.particle[kept] = next_walls_.particle[k];
+      next_walls_.gap[kept] = next_walls_.gap[k], next_walls_.inv_an[kept] = next_walls_.inv_an[k];
+      next_walls_.inv_at[kept] = next_walls_.inv_at[k];
+      next_walls_.rx[kept] = next_walls_.rx[k], next_walls_.ry[kept] = next_walls_.ry[k], next_walls_.rz[kept] = next_walls_.rz[k];
+      ++kept;
+    }
+    next_walls_.resize(kept);
+  }
+  if (s.bridges.size() > 0) detection_.include_pairs(p, s.bridges.i, s.bridges.j, s.contacts, next_);
   std::swap(s.contacts, next_);
   std::swap(s.wall_contacts, next_walls_);
   // Load check on this step's contacts; a new partition takes effect at the next step's
@@ -59,6 +79,7 @@ void NeighbourSearch::run(SimulationState& s) {
 void PredictFreeVelocities::run(SimulationState& s) {
   Particles& p = s.particles;
   StepStart& b = *start_;
+  b.x = p.x, b.y = p.y, b.z = p.z;
   b.vx = p.vx, b.vy = p.vy, b.vz = p.vz, b.wx = p.wx, b.wy = p.wy, b.wz = p.wz;
   b.walls = s.walls;
   b.rx = s.contacts.rx, b.ry = s.contacts.ry, b.rz = s.contacts.rz;
@@ -86,6 +107,47 @@ void ContactSolve::reduce_walls(std::vector<double>& vn, double* sums) {
   for (std::size_t k = 0; k < vn.size(); ++k) vn[k] = wall_vn_start_[k] + reduction_[2 + k] / wall_copies_[k];
 }
 
+void ContactSolve::find_glued(const SimulationState& s) {
+  glued_contacts_.clear();
+  glued_grains_.clear();
+  if (s.glued.empty()) return;
+  const Particles& p = s.particles;
+  std::vector<int> wall_of(p.size(), -1);
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    const int w = s.glued_wall(p.id[k]);
+    if (w >= 0 && s.walls[w].control == Wall::Control::Stress) {
+      wall_of[k] = w;
+      glued_grains_.emplace_back(std::uint32_t(k), std::uint32_t(w));
+    }
+  }
+  const ContactSet& c = s.contacts;
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    const int wi = wall_of[c.i[k]], wj = wall_of[c.j[k]];
+    if (wi >= 0) glued_contacts_.push_back({std::uint32_t(k), std::uint32_t(wi), -1.0, 0, 0, 0});
+    else if (wj >= 0) glued_contacts_.push_back({std::uint32_t(k), std::uint32_t(wj), 1.0, 0, 0, 0});
+  }
+}
+
+void ContactSolve::push_glued_walls(SimulationState& s, std::vector<double>& vn, bool all) {
+  const ContactSet& c = s.contacts;
+  for (GluedContact& g : glued_contacts_) {
+    const Wall& w = s.walls[g.wall];
+    const double dx = c.rx[g.contact] - g.rx, dy = c.ry[g.contact] - g.ry, dz = c.rz[g.contact] - g.rz;
+    vn[g.wall] += g.sign * w.inv_mass() * (dx * w.normal.x + dy * w.normal.y + dz * w.normal.z);
+    g.rx = c.rx[g.contact], g.ry = c.ry[g.contact], g.rz = c.rz[g.contact];
+  }
+  (void)all;
+}
+
+void ContactSolve::move_glued(SimulationState& s, const std::vector<double>& vn) {
+  Particles& p = s.particles;
+  for (const auto& [k, w] : glued_grains_) {
+    const Wall& wall = s.walls[w];
+    const Vec3 v = wall.velocity + (vn[w] - dot(wall.velocity, wall.normal)) * wall.normal;
+    p.vx[k] = v.x, p.vy[k] = v.y, p.vz[k] = v.z;
+  }
+}
+
 void ContactSolve::run(SimulationState& s) {
   Particles& p = s.particles;
   parallel::Communicator& comm = ctx_->comm;
@@ -93,11 +155,13 @@ void ContactSolve::run(SimulationState& s) {
   const bool across_ranks = comm.size() > 1;
   NlgsReport report;
   std::vector<double> true_wall_mass;
+  find_glued(s);
   if (across_ranks) {
     // mass splitting of grains and walls whose contacts lie on several ranks
     ghosts.split_masses(p, s.contacts, s.wall_contacts);
     wall_copies_.assign(s.walls.size(), 0.0);
     for (std::size_t k = 0; k < s.wall_contacts.size(); ++k) wall_copies_[s.wall_contacts.wall[k]] = 1.0;
+    for (const GluedContact& g : glued_contacts_) wall_copies_[g.wall] = 1.0;
     comm.sum(wall_copies_);
     for (std::size_t k = 0; k < s.walls.size(); ++k) {
       wall_copies_[k] = std::max(1.0, wall_copies_[k]);
@@ -110,10 +174,12 @@ void ContactSolve::run(SimulationState& s) {
     for (const Wall& w : s.walls) wall_vn_start_.push_back(dot(w.velocity, w.normal));
   }
   solver_.begin(p, s.walls, s.contacts, s.wall_contacts);
+  push_glued_walls(s, solver_.wall_normal_velocity(), true);  // the warm start's share
   if (across_ranks) {
     ghosts.reduce_and_refresh(p);
     reduce_walls(solver_.wall_normal_velocity(), nullptr);
   }
+  move_glued(s, solver_.wall_normal_velocity());
   const std::uint64_t local = s.contacts.size() + s.wall_contacts.size();
   if (comm.sum(local) == 0) report.converged = true;
   for (std::uint64_t it = 1; it <= prm_.max_iterations && !report.converged; ++it) {
@@ -123,10 +189,12 @@ void ContactSolve::run(SimulationState& s) {
     }
     const SweepSums local_sums = solver_.sweep(p, s.walls, s.contacts, s.wall_contacts, prm_, s.step, it);
     double sums[2] = {local_sums.change, local_sums.total};
+    push_glued_walls(s, solver_.wall_normal_velocity(), false);
     if (across_ranks) {
       ghosts.reduce_and_refresh(p);
       reduce_walls(solver_.wall_normal_velocity(), sums);
     }
+    move_glued(s, solver_.wall_normal_velocity());
     report.iterations = it;
     report.contact_updates += local;
     report.residual = sums[1] > 0 ? sums[0] / sums[1] : 0.0;
@@ -134,6 +202,11 @@ void ContactSolve::run(SimulationState& s) {
     report.converged = report.residual <= prm_.tolerance;
   }
   solver_.finish(s.walls, s.wall_contacts, prm_.dt);
+  for (const GluedContact& g : glued_contacts_) {  // their push is part of the wall's load
+    const double f = g.sign / prm_.dt;
+    Wall& w = s.walls[g.wall];
+    w.force = w.force + f * Vec3{s.contacts.rx[g.contact], s.contacts.ry[g.contact], s.contacts.rz[g.contact]};
+  }
   if (across_ranks) {
     ghosts.restore_masses(p);
     for (std::size_t k = 0; k < s.walls.size(); ++k) s.walls[k].mass = true_wall_mass[k];

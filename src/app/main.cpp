@@ -10,6 +10,7 @@
 #include "wetcd/app/petsc_session.hpp"
 #include "wetcd/app/simulation.hpp"
 #include "wetcd/core/errors.hpp"
+#include "wetcd/liquid/bridge_table.hpp"
 #include "wetcd/parallel/communicator.hpp"
 #include "wetcd/scene/parameter_table.hpp"
 
@@ -20,6 +21,7 @@ const char* const kUsage =
     "  wetcd run SCENE.yaml [--output DIR] [--restart CHECKPOINT.h5] [--set KEY=VALUE]... [PETSc options]\n"
     "  wetcd check SCENE.yaml [--set KEY=VALUE]...   validate and print the resolved scene\n"
     "  wetcd docs                                     print the reference of every scene key (docs/SCENES.md)\n"
+    "  wetcd bridge-table OUT.h5 [options]            tabulate Young-Laplace bridges (--help for options)\n"
     "  wetcd --version | --help\n"
     "Options with a single dash (-log_view, -ksp_type cg) go to PETSc.\n";
 
@@ -78,6 +80,7 @@ int main(int argc, char** argv) {
       std::fputs(kUsage, stdout);
       return 0;
     }
+    if (argc >= 2 && !std::strcmp(argv[1], "bridge-table")) return wetcd::liquid::bridge_table_command(argc, argv);
     cl = parse(argc, argv);
     if (cl.command == "docs") {
       std::cout << wetcd::scene::scene_keys_markdown();

@@ -19,6 +19,21 @@ void Pipeline::add(std::unique_ptr<Stage> stage) {
   entries_.push_back(std::move(e));
 }
 
+void Pipeline::insert_after(const std::string& name, std::unique_ptr<Stage> stage) {
+  add(std::move(stage));
+  Entry e = std::move(entries_.back());
+  entries_.pop_back();
+  auto at = entries_.begin();
+  while (at != entries_.end() && at->stage->name() != name) ++at;
+  entries_.insert(at == entries_.end() ? at : at + 1, std::move(e));
+}
+
+bool Pipeline::has(const std::string& name) const {
+  for (const auto& e : entries_)
+    if (e.stage->name() == name) return true;
+  return false;
+}
+
 void Pipeline::run(SimulationState& state) {
   for (auto& e : entries_) {
     if (e.petsc_stage >= 0) PetscLogStagePush(e.petsc_stage);

@@ -10,6 +10,7 @@
 #include <numbers>
 #include <numeric>
 
+#include "wetcd/app/pendular_stages.hpp"
 #include "wetcd/core/errors.hpp"
 #include "wetcd/io/profile_json.hpp"
 #include "wetcd/io/series_writer.hpp"
@@ -79,6 +80,23 @@ Simulation::Simulation(scene::Scene scene, RunOptions options, MPI_Comm comm)
   state_.gravity = scene_.gravity;
   state_.dt = scene_.dt;
   state_.walls = make_walls(scene_);
+  if (pendular()) {
+    std::shared_ptr<const liquid::BridgeTable> table;
+    try {
+      table = std::make_shared<const liquid::BridgeTable>(liquid::BridgeTable::read(scene_.liquid.bridge_table));
+    } catch (const InputError& e) {
+      throw InputError(scene_.file + ": key 'liquid.bridge_table': " + e.what());
+    }
+    const auto& th = table->axes().theta;
+    if (scene_.liquid.contact_angle < th.front() || scene_.liquid.contact_angle > th.back() + 1e-12)
+      throw InputError(scene_.file + ": key 'liquid.contact_angle': the bridge table " + scene_.liquid.bridge_table +
+                       " covers " + std::to_string(th.front() * 180 / std::numbers::pi) + " to " +
+                       std::to_string(th.back() * 180 / std::numbers::pi) + " degrees");
+    if (scene_.liquid.max_bridge_volume > table->axes().volume.back())
+      throw InputError(scene_.file + ": key 'liquid.max_bridge_volume': the bridge table " + scene_.liquid.bridge_table +
+                       " ends at V/R^3 = " + std::to_string(table->axes().volume.back()));
+    law_ = std::make_shared<const liquid::BridgeLaw>(scene_.liquid, table);
+  }
   std::vector<std::int32_t> saved_owners;
   int saved_ranks = 0;
   if (!options_.restart.empty()) {
@@ -88,7 +106,18 @@ Simulation::Simulation(scene::Scene scene, RunOptions options, MPI_Comm comm)
     saved_ranks = r.ranks;
   } else {
     build_particles();
+    glue_to_walls();
+    if (pendular()) {
+      double rmin_all = INFINITY;
+      for (double r : state_.particles.radius) rmin_all = std::min(rmin_all, r);
+      std::vector<char> dry(state_.particles.size());
+      for (std::size_t k = 0; k < dry.size(); ++k) dry[k] = state_.glued_wall(state_.particles.id[k]) >= 0;
+      state_.pending_bridges = initial_liquid(state_.particles, state_.domain, state_.walls, scene_.liquid, *law_,
+                                              scene_.search_margin * rmin_all, scene_.file, dry);
+      state_.pending_records = true;
+    }
   }
+  if (!options_.restart.empty()) glue_to_walls();
   double grain_mass = 0;
   for (std::size_t k = 0; k < state_.particles.size(); ++k)
     grain_mass += scene_.density * 4.0 / 3.0 * std::numbers::pi * std::pow(state_.particles.radius[k], 3);
@@ -106,7 +135,7 @@ Simulation::Simulation(scene::Scene scene, RunOptions options, MPI_Comm comm)
   double rmin = INFINITY, rmax = 0;
   for (double r : state_.particles.radius) rmin = std::min(rmin, r), rmax = std::max(rmax, r);
   const double skin = scene_.skin * rmax;
-  const double bin_edge = 2 * rmax + scene_.search_margin * rmin + skin;
+  const double bin_edge = 2 * rmax + std::max(scene_.search_margin * rmin, liquid_reach(rmax)) + skin;
   ctx_ = std::make_shared<parallel::Context>(comm_, state_.domain, bin_edge);
   ctx_->imbalance_threshold = scene_.imbalance_threshold;
   ctx_->rebalance_every = scene_.rebalance_every;
@@ -115,6 +144,34 @@ Simulation::Simulation(scene::Scene scene, RunOptions options, MPI_Comm comm)
   distribute(!same_partition);
   step_start_ = std::make_shared<StepStart>();
   add_dry_stages(pipeline_, scene_, state_, ctx_, step_start_, rmax, bin_edge - 2 * rmax);
+  if (pendular()) add_pendular_stages(pipeline_, scene_, ctx_, law_, state_.domain);
+}
+
+void Simulation::glue_to_walls() {
+  // Glued grains travel rigidly with their wall, so their distance to it, and with it the
+  // glued set, is the same when a restart recomputes it.
+  Particles& p = state_.particles;
+  std::vector<char> glued(p.size(), 0);
+  for (std::size_t w = 0; w < scene_.walls.size(); ++w) {
+    const double depth = scene_.walls[w].glue_depth;
+    if (!(depth > 0)) continue;
+    const Wall& wall = state_.walls[w];
+    for (std::size_t k = 0; k < p.size(); ++k) {
+      if (glued[k] || dot(p.position(k) - wall.point, wall.normal) - p.radius[k] >= depth) continue;
+      glued[k] = 1;
+      state_.glued.emplace_back(p.id[k], std::uint32_t(w));
+      p.inv_mass[k] = p.inv_inertia[k] = 0;
+      p.film[k] = 0;  // rough walls are dry
+      p.vx[k] = wall.velocity.x, p.vy[k] = wall.velocity.y, p.vz[k] = wall.velocity.z;
+      p.wx[k] = p.wy[k] = p.wz[k] = 0;
+    }
+  }
+  std::sort(state_.glued.begin(), state_.glued.end());
+}
+
+double Simulation::liquid_reach(double rmax) const {
+  // The longest a bridge can be stretched: the rupture gap of the largest bridge on the largest grains.
+  return law_ ? law_->rupture_gap(law_->max_volume(rmax), rmax) : 0.0;
 }
 
 void Simulation::distribute(bool partition) {
@@ -135,8 +192,12 @@ void Simulation::distribute(bool partition) {
   std::vector<parallel::WallContactRecord> walls;
   for (const auto& r : state_.pending_wall_contacts)
     if (owned(r.particle)) walls.push_back(r);
+  std::vector<parallel::BridgeRecord> bridges;
+  for (const auto& r : state_.pending_bridges)
+    if (owned(r.lo)) bridges.push_back(r);
   state_.pending_contacts.swap(contacts);
   state_.pending_wall_contacts.swap(walls);
+  state_.pending_bridges.swap(bridges);
   p = std::move(mine);
 }
 
@@ -226,6 +287,20 @@ void Simulation::restore(const io::StateRecord& r) {
     state_.pending_wall_contacts[k] = {r.wall_contact_particle[k], r.wall_contact_wall[k], r.wall_contact_impulse[3 * k],
                                        r.wall_contact_impulse[3 * k + 1], r.wall_contact_impulse[3 * k + 2]};
   }
+  if (pendular()) {
+    if (r.film_volume.size() != n) throw InputError(f + ": checkpoint without liquid (/particles/film_volume)");
+    p.film = r.film_volume;
+    const std::size_t nb = r.bridge_volume.size();
+    state_.pending_bridges.resize(nb);
+    for (std::size_t k = 0; k < nb; ++k) {
+      const std::uint64_t lo = r.bridge_ids[2 * k], hi = r.bridge_ids[2 * k + 1];
+      known(lo);
+      known(hi);
+      if (!(lo < hi)) throw InputError(f + ": bridge " + std::to_string(k) + " is not ordered by ids");
+      if (!(r.bridge_volume[k] >= 0)) throw InputError(f + ": bridge " + std::to_string(k) + " has a negative volume");
+      state_.pending_bridges[k] = {lo, hi, r.bridge_volume[k]};
+    }
+  }
   state_.pending_records = true;
   for (std::size_t k = 0; k < state_.walls.size(); ++k) {
     Wall& wall = state_.walls[k];
@@ -246,9 +321,10 @@ void Simulation::validate_initial_state() const {
   double rmin = INFINITY, rmax = 0;
   for (double r : p.radius) rmin = std::min(rmin, r), rmax = std::max(rmax, r);
   ContactDetection detection(state_.domain);
-  if (!detection.range_fits(2 * rmax + scene_.search_margin * rmin))
+  const double range = 2 * rmax + std::max(scene_.search_margin * rmin, liquid_reach(rmax));
+  if (!detection.range_fits(range))
     throw InputError(scene_.file + ": key 'domain.periodic': every periodic extent must be at least twice the "
-                     "interaction range 2 r_max + margin = " + std::to_string(2 * rmax + scene_.search_margin * rmin));
+                     "interaction range 2 r_max + max(margin, bridge rupture gap) = " + std::to_string(range));
   if (!options_.restart.empty() || scene_.source == scene::Scene::Source::Generate) return;
   // Explicit grains: no overlap between two grains or with a wall.
   ContactSet found, none;
@@ -318,10 +394,25 @@ std::vector<std::string> Simulation::series_columns() const {
     c.push_back("wall." + w.name + ".force");
   }
   for (const char* s : {"stress_xx", "stress_yy", "stress_zz"}) c.push_back(s);
+  if (pendular())
+    for (const char* s : {"liquid_volume", "film_volume", "bridge_volume", "bridges", "ruptures", "capillary_force",
+                          "film_flow_slowed"})
+      c.push_back(s);
   return c;
 }
 
-std::vector<double> Simulation::series_row(double wall_seconds) const {
+std::pair<double, double> Simulation::liquid_volumes() const {
+  const Particles& p = state_.particles;
+  double v[2] = {0, 0};
+  for (std::size_t k = 0; k < p.owned; ++k) v[0] += p.film[k];
+  for (double b : state_.bridges.volume) v[1] += b;
+  if (state_.pending_records)  // the bridges of a checkpoint or the set-up, before the first step
+    for (const auto& b : state_.pending_bridges) v[1] += b.volume;
+  ctx_->comm.sum(v);
+  return {v[0], v[1]};
+}
+
+std::vector<double> Simulation::series_row(double wall_seconds) {
   const parallel::Communicator& comm = ctx_->comm;
   std::vector<double> v = {double(state_.step),
                            state_.time(),
@@ -344,6 +435,20 @@ std::vector<double> Simulation::series_row(double wall_seconds) const {
   v.push_back(s.x);
   v.push_back(s.y);
   v.push_back(s.z);
+  if (pendular()) {
+    const auto [film, bridges] = liquid_volumes();
+    double force = 0;
+    for (double f : state_.bridges.force) force += f;
+    v.push_back(film + bridges);
+    v.push_back(film);
+    v.push_back(bridges);
+    v.push_back(double(comm.sum(std::uint64_t(state_.pending_records ? state_.pending_bridges.size() : state_.bridges.size()))));
+    v.push_back(double(comm.sum(state_.ruptures - ruptures_reported_)));
+    v.push_back(comm.sum(force));
+    v.push_back(double(comm.sum(state_.film_flow_limited - slowed_reported_)));
+    ruptures_reported_ = state_.ruptures;
+    slowed_reported_ = state_.film_flow_limited;
+  }
   return v;
 }
 
@@ -362,7 +467,10 @@ io::StateRecord Simulation::record(bool from_step_start) const {
   std::vector<std::vector<parallel::ParticleRecord>> out(P);
   for (std::size_t k = 0; k < n; ++k) {
     parallel::ParticleRecord r = parallel::pack(p, k);
-    if (b) r.vx = b->vx[k], r.vy = b->vy[k], r.vz = b->vz[k], r.wx = b->wx[k], r.wy = b->wy[k], r.wz = b->wz[k];
+    if (b) {
+      r.x = b->x[k], r.y = b->y[k], r.z = b->z[k];
+      r.vx = b->vx[k], r.vy = b->vy[k], r.vz = b->vz[k], r.wx = b->wx[k], r.wy = b->wy[k], r.wz = b->wz[k];
+    }
     out[target(r.id)].push_back(r);
   }
   std::vector<std::vector<parallel::ContactRecord>> out_contacts(P);
@@ -373,6 +481,23 @@ io::StateRecord Simulation::record(bool from_step_start) const {
     const double rx = bi ? bi->rx[k] : c.rx[k], ry = bi ? bi->ry[k] : c.ry[k], rz = bi ? bi->rz[k] : c.rz[k];
     const parallel::ContactRecord rec{std::min(a, bb), std::max(a, bb), sign * rx, sign * ry, sign * rz};
     out_contacts[target(rec.lo)].push_back(rec);
+  }
+  struct BridgeRow {
+    std::uint64_t lo, hi;
+    double volume, pressure, force;
+  };
+  std::vector<std::vector<BridgeRow>> out_bridges(P);
+  if (pendular()) {
+    const BridgeSet& br = state_.bridges;
+    for (std::size_t k = 0; k < br.size(); ++k) {
+      const std::uint32_t i = br.i[k], j = br.j[k];
+      const double R = liquid::pair_radius(p.radius[i], p.radius[j]);
+      double nrm[3];
+      const double gap = pair_gap(state_.domain, p, i, j, nrm);
+      const BridgeRow row{std::min(p.id[i], p.id[j]), std::max(p.id[i], p.id[j]), br.volume[k],
+                          law_->pressure(br.volume[k], gap, R), br.force[k]};
+      out_bridges[target(row.lo)].push_back(row);
+    }
   }
   std::vector<std::vector<parallel::WallContactRecord>> out_walls(P);
   const WallContactSet& w = state_.wall_contacts;
@@ -387,6 +512,10 @@ io::StateRecord Simulation::record(bool from_step_start) const {
   for (const auto& part : comm.exchange(out_contacts)) contacts.insert(contacts.end(), part.begin(), part.end());
   std::vector<parallel::WallContactRecord> wall_contacts;
   for (const auto& part : comm.exchange(out_walls)) wall_contacts.insert(wall_contacts.end(), part.begin(), part.end());
+  std::vector<BridgeRow> bridges;
+  for (const auto& part : comm.exchange(out_bridges)) bridges.insert(bridges.end(), part.begin(), part.end());
+  std::sort(bridges.begin(), bridges.end(),
+            [](const auto& x, const auto& y) { return x.lo != y.lo ? x.lo < y.lo : x.hi < y.hi; });
   std::sort(particles.begin(), particles.end(), [](const auto& x, const auto& y) { return x.id < y.id; });
   std::sort(contacts.begin(), contacts.end(),
             [](const auto& x, const auto& y) { return x.lo != y.lo ? x.lo < y.lo : x.hi < y.hi; });
@@ -407,6 +536,13 @@ io::StateRecord Simulation::record(bool from_step_start) const {
     r.position.insert(r.position.end(), {q.x, q.y, q.z});
     r.velocity.insert(r.velocity.end(), {q.vx, q.vy, q.vz});
     r.angular_velocity.insert(r.angular_velocity.end(), {q.wx, q.wy, q.wz});
+    if (pendular()) r.film_volume.push_back(q.film);
+  }
+  for (const auto& q : bridges) {
+    r.bridge_ids.insert(r.bridge_ids.end(), {q.lo, q.hi});
+    r.bridge_volume.push_back(q.volume);
+    r.bridge_pressure.push_back(q.pressure);
+    r.bridge_force.push_back(q.force);
   }
   for (const auto& q : contacts) {
     r.contact_ids.insert(r.contact_ids.end(), {q.lo, q.hi});

@@ -182,6 +182,65 @@ void ContactDetection::detect(const Particles& p, const std::vector<Wall>& walls
   compute_delassus(p, walls, out, out_walls);
 }
 
+namespace {
+// Index of pair (i, j) in a set ordered by (i, j), or size() when absent.
+std::size_t find_pair(const ContactSet& c, std::uint32_t i, std::uint32_t j) {
+  std::size_t lo = 0, hi = c.size();
+  while (lo < hi) {
+    const std::size_t mid = (lo + hi) / 2;
+    if (c.i[mid] < i || (c.i[mid] == i && c.j[mid] < j)) lo = mid + 1;
+    else hi = mid;
+  }
+  return lo < c.size() && c.i[lo] == i && c.j[lo] == j ? lo : c.size();
+}
+}  // namespace
+
+void ContactDetection::include_pairs(const Particles& p, const std::vector<std::uint32_t>& pi,
+                                     const std::vector<std::uint32_t>& pj, const ContactSet& previous,
+                                     ContactSet& out) {
+  std::vector<std::size_t> missing;
+  for (std::size_t k = 0; k < pi.size(); ++k)
+    if ((p.inv_mass[pi[k]] != 0 || p.inv_mass[pj[k]] != 0) && find_pair(out, pi[k], pj[k]) == out.size())
+      missing.push_back(k);
+  if (missing.empty()) return;
+  ContactSet merged;
+  merged.resize(out.size() + missing.size());
+  std::size_t a = 0, m = 0;
+  for (std::size_t k = 0; k < merged.size(); ++k) {
+    const bool take_old =
+        m == missing.size() ||
+        (a < out.size() && (out.i[a] < pi[missing[m]] || (out.i[a] == pi[missing[m]] && out.j[a] < pj[missing[m]])));
+    if (take_old) {
+      merged.i[k] = out.i[a], merged.j[k] = out.j[a];
+      merged.nx[k] = out.nx[a], merged.ny[k] = out.ny[a], merged.nz[k] = out.nz[a];
+      merged.gap[k] = out.gap[a], merged.inv_an[k] = out.inv_an[a], merged.inv_at[k] = out.inv_at[a];
+      merged.rx[k] = out.rx[a], merged.ry[k] = out.ry[a], merged.rz[k] = out.rz[a];
+      merged.cohesion[k] = out.cohesion[a];
+      ++a;
+      continue;
+    }
+    const std::uint32_t i = pi[missing[m]], j = pj[missing[m]];
+    ++m;
+    const double dx = domain_.minimum_image(0, p.x[j] - p.x[i]);
+    const double dy = domain_.minimum_image(1, p.y[j] - p.y[i]);
+    const double dz = domain_.minimum_image(2, p.z[j] - p.z[i]);
+    const double d = std::sqrt(dx * dx + dy * dy + dz * dz);
+    merged.i[k] = i, merged.j[k] = j;
+    merged.nx[k] = dx / d, merged.ny[k] = dy / d, merged.nz[k] = dz / d;
+    merged.gap[k] = d - p.radius[i] - p.radius[j];
+    const double an = p.inv_mass[i] + p.inv_mass[j];
+    const double at = an + p.radius[i] * p.radius[i] * p.inv_inertia[i] + p.radius[j] * p.radius[j] * p.inv_inertia[j];
+    merged.inv_an[k] = 1.0 / an;
+    merged.inv_at[k] = 1.0 / at;
+    const std::size_t q = find_pair(previous, i, j);
+    merged.rx[k] = q < previous.size() ? previous.rx[q] : 0.0;
+    merged.ry[k] = q < previous.size() ? previous.ry[q] : 0.0;
+    merged.rz[k] = q < previous.size() ? previous.rz[q] : 0.0;
+    merged.cohesion[k] = 0;
+  }
+  std::swap(out, merged);
+}
+
 double ContactDetection::max_overlap(const Particles& p, const std::vector<Wall>& walls, const ContactSet& c,
                                      const WallContactSet& w) const {
   double worst = 0;

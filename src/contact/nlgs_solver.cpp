@@ -18,16 +18,18 @@ using Sums = SweepSums;
 
 // The exact local solution of one contact, given the relative velocity u of the contact
 // points (with the current impulse r0 applied): the normal impulse that makes u_n = -gap/dt,
-// projected onto r_n >= 0 (Signorini with the gap term), then the sticking tangential trial,
-// projected onto the Coulomb disc |r_t| <= mu r_n. Returns the new impulse in r.
+// projected onto r_n >= -cohesion (Signorini with the gap term, shifted by a liquid bridge's
+// cohesive impulse: a separated bridged pair that does not close its gap gets exactly the
+// attraction -cohesion), then the sticking tangential trial, projected onto the Coulomb disc
+// |r_t| <= mu (r_n + cohesion). Returns the new impulse in r.
 inline void solve_local(const double u[3], const double n[3], const double r0[3], double gap_velocity,
-                        double inv_an, double inv_at, double mu, double r[3]) {
+                        double inv_an, double inv_at, double mu, double cohesion, double r[3]) {
   const double un = u[0] * n[0] + u[1] * n[1] + u[2] * n[2];
   const double rn0 = r0[0] * n[0] + r0[1] * n[1] + r0[2] * n[2];
-  const double rn = std::max(0.0, rn0 - (un + gap_velocity) * inv_an);
+  const double rn = std::max(-cohesion, rn0 - (un + gap_velocity) * inv_an);
   double t[3];
   for (int a = 0; a < 3; ++a) t[a] = (r0[a] - rn0 * n[a]) - (u[a] - un * n[a]) * inv_at;
-  const double t2 = t[0] * t[0] + t[1] * t[1] + t[2] * t[2], bound = mu * rn;
+  const double t2 = t[0] * t[0] + t[1] * t[1] + t[2] * t[2], bound = mu * (rn + cohesion);
   const double scale = t2 > bound * bound ? bound / std::sqrt(t2) : 1.0;
   for (int a = 0; a < 3; ++a) r[a] = rn * n[a] + scale * t[a];
 }
@@ -60,7 +62,7 @@ inline void relax_pair(Particles& p, ContactSet& c, std::size_t k, double inv_dt
                        p.vz[j] - p.vz[i] - (ax * n[1] - ay * n[0])};
   const double r0[3] = {c.rx[k], c.ry[k], c.rz[k]};
   double r[3];
-  solve_local(u, n, r0, c.gap[k] * inv_dt, c.inv_an[k], c.inv_at[k], mu, r);
+  solve_local(u, n, r0, c.gap[k] * inv_dt, c.inv_an[k], c.inv_at[k], mu, c.cohesion[k], r);
   const double dr[3] = {r[0] - r0[0], r[1] - r0[1], r[2] - r0[2]};
   c.rx[k] = r[0];
   c.ry[k] = r[1];
@@ -87,7 +89,7 @@ inline void relax_wall(Particles& p, const std::vector<Wall>& walls, WallContact
                        p.vz[j] - vw[2] - (ax * n[1] - ay * n[0])};
   const double r0[3] = {c.rx[k], c.ry[k], c.rz[k]};
   double r[3];
-  solve_local(u, n, r0, c.gap[k] * inv_dt, c.inv_an[k], c.inv_at[k], wall_mu[w], r);
+  solve_local(u, n, r0, c.gap[k] * inv_dt, c.inv_an[k], c.inv_at[k], wall_mu[w], 0.0, r);
   const double dr[3] = {r[0] - r0[0], r[1] - r0[1], r[2] - r0[2]};
   c.rx[k] = r[0];
   c.ry[k] = r[1];

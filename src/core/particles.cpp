@@ -15,22 +15,27 @@ void apply_order(std::vector<T>& v, const std::vector<std::uint32_t>& order, std
 
 void Particles::resize(std::size_t n) {
   id.resize(n);
-  for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &radius, &inv_mass, &inv_inertia}) v->resize(n);
+  for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &radius, &inv_mass, &inv_inertia, &film}) v->resize(n);
 }
 
 void Particles::permute(const std::vector<std::uint32_t>& order) {
   static thread_local std::vector<double> scratch;
   static thread_local std::vector<std::uint64_t> scratch_id;
   apply_order(id, order, scratch_id);
-  for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &radius, &inv_mass, &inv_inertia})
+  for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &radius, &inv_mass, &inv_inertia, &film})
     apply_order(*v, order, scratch);
+}
+
+void Particles::copy_within(std::size_t from, std::size_t to) {
+  id[to] = id[from];
+  for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &radius, &inv_mass, &inv_inertia, &film}) (*v)[to] = (*v)[from];
 }
 
 void ContactSet::clear() { resize(0); }
 void ContactSet::resize(std::size_t m) {
   i.resize(m);
   j.resize(m);
-  for (auto* v : {&nx, &ny, &nz, &gap, &inv_an, &inv_at, &rx, &ry, &rz}) v->resize(m);
+  for (auto* v : {&nx, &ny, &nz, &gap, &inv_an, &inv_at, &rx, &ry, &rz, &cohesion}) v->resize(m);
 }
 
 void WallContactSet::clear() { resize(0); }

@@ -46,6 +46,9 @@ std::string layout_problem(const StateRecord& s, bool film_in_file) {
         film_in_file ? size_problem("film_volume", s.film_volume.size(), n, 1, "particles")
                      : std::string(),
         size_problem("contact_impulse", s.contact_impulse.size(), m, 3, "contacts"),
+        size_problem("bridge_volume", s.bridge_volume.size(), s.bridge_ids.size() / 2, 1, "bridges"),
+        size_problem("bridge_pressure", s.bridge_pressure.size(), s.bridge_ids.size() / 2, 1, "bridges"),
+        size_problem("bridge_force", s.bridge_force.size(), s.bridge_ids.size() / 2, 1, "bridges"),
         size_problem("wall_contact_wall", s.wall_contact_wall.size(), k, 1, "wall contacts"),
         size_problem("wall_contact_impulse", s.wall_contact_impulse.size(), k, 3,
                      "wall contacts"),
@@ -71,6 +74,15 @@ void write_datasets(Hdf5File& file, const StateRecord& s, bool film_in_file) {
   file.create_group("/contacts");
   file.write_2d<std::uint64_t>("/contacts/ids", s.contact_ids, 2, contacts);
   file.write_2d<double>("/contacts/impulse", s.contact_impulse, 3, contacts);
+
+  if (film_in_file) {
+    const RowRange bridges = distribute_rows(comm, s.bridge_ids.size() / 2);
+    file.create_group("/bridges");
+    file.write_2d<std::uint64_t>("/bridges/ids", s.bridge_ids, 2, bridges);
+    file.write_1d<double>("/bridges/volume", s.bridge_volume, bridges);
+    file.write_1d<double>("/bridges/pressure", s.bridge_pressure, bridges);
+    file.write_1d<double>("/bridges/force", s.bridge_force, bridges);
+  }
 
   const RowRange wall_contacts = distribute_rows(comm, s.wall_contact_particle.size());
   file.create_group("/wall_contacts");
@@ -197,6 +209,13 @@ StateRecord read_open_file(const Hdf5File& file, std::string& label) {
 
   s.contact_ids = reader.table<std::uint64_t>("/contacts/ids", 2, std::nullopt, &m);
   s.contact_impulse = reader.table<double>("/contacts/impulse", 3, m);
+  if (!s.film_volume.empty()) {
+    std::uint64_t b = 0;
+    s.bridge_ids = reader.table<std::uint64_t>("/bridges/ids", 2, std::nullopt, &b);
+    s.bridge_volume = reader.table<double>("/bridges/volume", 0, b);
+    s.bridge_pressure = reader.table<double>("/bridges/pressure", 0, b);
+    s.bridge_force = reader.table<double>("/bridges/force", 0, b);
+  }
 
   s.wall_contact_particle =
       reader.table<std::uint64_t>("/wall_contacts/particle", 0, std::nullopt, &k);

@@ -10,14 +10,14 @@ void GhostLayer::count(std::size_t bytes, int messages) {
 }
 
 void GhostLayer::migrate(Particles& p, const Decomposition& d, std::vector<ContactRecord>& contacts,
-                         std::vector<WallContactRecord>& wall_contacts) {
+                         std::vector<WallContactRecord>& wall_contacts, std::vector<BridgeRecord>& bridges) {
   p.resize(p.owned);
   const int P = comm_.size(), me = comm_.rank();
   if (P == 1) return;
   std::vector<std::vector<ParticleRecord>> out(P);
   std::vector<std::vector<ContactRecord>> out_contacts(P);
   std::vector<std::vector<WallContactRecord>> out_walls(P);
-  std::vector<int> destination(p.owned, me);
+  std::vector<std::vector<BridgeRecord>> out_bridges(P);
   // id -> destination, for the records
   std::vector<std::pair<std::uint64_t, int>> leaving;
   std::size_t kept = 0;
@@ -29,14 +29,7 @@ void GhostLayer::migrate(Particles& p, const Decomposition& d, std::vector<Conta
       ++migrated_;
       continue;
     }
-    if (kept != k) {
-      const ParticleRecord r = pack(p, k);
-      p.id[kept] = r.id;
-      p.x[kept] = r.x, p.y[kept] = r.y, p.z[kept] = r.z;
-      p.vx[kept] = r.vx, p.vy[kept] = r.vy, p.vz[kept] = r.vz;
-      p.wx[kept] = r.wx, p.wy[kept] = r.wy, p.wz[kept] = r.wz;
-      p.radius[kept] = r.radius, p.inv_mass[kept] = r.inv_mass, p.inv_inertia[kept] = r.inv_inertia;
-    }
+    if (kept != k) p.copy_within(k, kept);
     ++kept;
   }
   p.resize(kept);
@@ -60,18 +53,27 @@ void GhostLayer::migrate(Particles& p, const Decomposition& d, std::vector<Conta
     else out_walls[o].push_back(r);
   }
   wall_contacts.swap(stay_walls);
+  std::vector<BridgeRecord> stay_bridges;
+  for (const auto& r : bridges) {
+    const int o = where(r.lo);
+    if (o == me) stay_bridges.push_back(r);
+    else out_bridges[o].push_back(r);
+  }
+  bridges.swap(stay_bridges);
   std::size_t bytes = 0;
   for (int r = 0; r < P; ++r)
     bytes += out[r].size() * sizeof(ParticleRecord) + out_contacts[r].size() * sizeof(ContactRecord) +
-             out_walls[r].size() * sizeof(WallContactRecord);
-  count(bytes, 3 * (P - 1));
+             out_walls[r].size() * sizeof(WallContactRecord) + out_bridges[r].size() * sizeof(BridgeRecord);
+  count(bytes, 4 * (P - 1));
   const auto in = comm_.exchange(out);
   const auto in_contacts = comm_.exchange(out_contacts);
   const auto in_walls = comm_.exchange(out_walls);
+  const auto in_bridges = comm_.exchange(out_bridges);
   for (int r = 0; r < P; ++r) {
     for (const auto& rec : in[r]) append(p, rec);
     contacts.insert(contacts.end(), in_contacts[r].begin(), in_contacts[r].end());
     wall_contacts.insert(wall_contacts.end(), in_walls[r].begin(), in_walls[r].end());
+    bridges.insert(bridges.end(), in_bridges[r].begin(), in_bridges[r].end());
   }
   p.owned = p.size();
 }
@@ -226,6 +228,50 @@ void GhostLayer::reduce_and_refresh(Particles& p) {
   int messages = 0;
   for (int r = 0; r < P; ++r) messages += (send_counts_[r] > 0) + (ghost_count_[r] > 0);
   count((nghost + outgoing_.size()) * sizeof(Velocity), messages);
+}
+
+void GhostLayer::sum_over_copies(const Particles& p, std::vector<double>& values, std::size_t width) {
+  combine_over_copies(p, values, width, false);
+}
+
+void GhostLayer::min_over_copies(const Particles& p, std::vector<double>& values, std::size_t width) {
+  combine_over_copies(p, values, width, true);
+}
+
+void GhostLayer::combine_over_copies(const Particles& p, std::vector<double>& values, std::size_t width,
+                                     bool minimum) {
+  const int P = comm_.size();
+  if (P == 1) return;
+  const std::size_t nghost = p.size() - p.owned;
+  std::vector<double> out(values.begin() + std::ptrdiff_t(p.owned * width), values.end()), in;
+  std::vector<std::size_t> ghost_values(P), send_values(P);
+  for (int r = 0; r < P; ++r) ghost_values[r] = ghost_count_[r] * width, send_values[r] = send_counts_[r] * width;
+  comm_.exchange_flat(out, ghost_values, in, send_values);
+  std::size_t at = 0;
+  for (int r = 0; r < P; ++r)
+    for (std::uint32_t k : send_[r])
+      for (std::size_t c = 0; c < width; ++c, ++at) {
+        double& v = values[k * width + c];
+        v = minimum ? std::min(v, in[at]) : v + in[at];
+      }
+  count(nghost * width * sizeof(double), 0);
+  refresh(p, values, width);
+}
+
+void GhostLayer::refresh(const Particles& p, std::vector<double>& values, std::size_t width) {
+  const int P = comm_.size();
+  if (P == 1) return;
+  std::vector<double> out, in;
+  std::vector<std::size_t> ghost_values(P), send_values(P);
+  for (int r = 0; r < P; ++r) ghost_values[r] = ghost_count_[r] * width, send_values[r] = send_counts_[r] * width;
+  for (int r = 0; r < P; ++r)
+    for (std::uint32_t k : send_[r])
+      for (std::size_t c = 0; c < width; ++c) out.push_back(values[k * width + c]);
+  comm_.exchange_flat(out, send_values, in, ghost_values);
+  std::copy(in.begin(), in.end(), values.begin() + std::ptrdiff_t(p.owned * width));
+  int messages = 0;
+  for (int r = 0; r < P; ++r) messages += (send_counts_[r] > 0) + (ghost_count_[r] > 0);
+  count(out.size() * sizeof(double), messages);
 }
 
 }  // namespace wetcd::parallel

@@ -53,6 +53,10 @@ std::vector<Parameter> build_table() {
        "Mass of a stress-controlled wall. Default: the total mass of the grains."},
       {"walls[].friction", VT::Real, std::nullopt, "-", B::NonNegative, false,
        "Coulomb friction grain-wall. Default: contact.friction."},
+      {"walls[].glue_depth", VT::Real, "0", "length", B::NonNegative, false,
+       "Grains whose surface lies closer than this to the wall at the start are glued to it (a rough wall): "
+       "they move rigidly with the wall (a stress-controlled wall carries their contacts' impulses), stay dry, "
+       "and take part in no contact among themselves."},
       {"contact.friction", VT::Real, "0.3", "-", B::NonNegative, false, "Coulomb friction coefficient grain-grain."},
       {"contact.search_margin", VT::Real, "0.05", "-", B::Positive, false,
        "Pairs closer than this fraction of the smallest radius (plus twice the distance the fastest grain "
@@ -80,7 +84,49 @@ std::vector<Parameter> build_table() {
       {"parallel.skin", VT::Real, "1.0", "-", B::Positive, false,
        "Extra depth of the bins (and so of the ghost layer) beyond the interaction range, in units of "
        "the largest radius: the most a grain may move relative to a neighbour in one step."},
-      {"liquid.model", VT::Choice, "none", "-", B::None, false, "Liquid model.", {"none", "pendular", "funicular", "pressure"}},
+      {"liquid.model", VT::Choice, "none", "-", B::None, false,
+       "Liquid model: none (dry) or pendular (liquid bridges and films). funicular and pressure are not available yet.",
+       {"none", "pendular", "funicular", "pressure"}},
+      {"liquid.surface_tension", VT::Real, "1", "force/length", B::Positive, false, "Surface tension gamma of the liquid."},
+      {"liquid.contact_angle", VT::Real, "0", "degree", B::NonNegative, false,
+       "Contact angle theta of the liquid on the grains, in [0, 90)."},
+      {"liquid.content", VT::Real, "0", "-", B::NonNegative, false,
+       "Liquid content Wc = V_liquid / V_void of the uniform profile, put into the grains' films in proportion to "
+       "their surface. V_void: the volume the grains span (their extent along bounded axes, the domain's along "
+       "periodic ones) minus the grain volume."},
+      {"liquid.profile", VT::Choice, "uniform", "-", B::None, false,
+       "Initial liquid: uniform (liquid.content) or gaussian in height (the film of a grain at height z is "
+       "A exp(-(z - z0)^2 / sigma0^2), chapter Sec. 4.1).", {"uniform", "gaussian"}},
+      {"liquid.gaussian_amplitude", VT::Real, "0", "length^3", B::NonNegative, false,
+       "A: film volume of a grain at the centre of the gaussian profile."},
+      {"liquid.gaussian_center", VT::Real, std::nullopt, "length", B::None, false,
+       "z0 of the gaussian profile. Default: the middle of the domain in z."},
+      {"liquid.gaussian_width", VT::Real, "1", "length", B::Positive, false, "sigma0 of the gaussian profile."},
+      {"liquid.bridge_force", VT::Choice, "closed_form", "-", B::None, false,
+       "Capillary force and rupture distance: closed_form (Willett et al. 2000: F = 2 pi R gamma cos(theta) / "
+       "(1 + 1.05 S + 2.5 S^2), S = s sqrt(R/V); s_c = (1 + theta/2) (V^(1/3) + 0.1 V^(2/3)) in units of R) or table "
+       "(interpolated Young-Laplace solutions, liquid.bridge_table). R is the harmonic mean 2 R1 R2 / (R1 + R2). "
+       "Laplace pressures always come from the table.", {"closed_form", "table"}},
+      {"liquid.bridge_table", VT::Path, std::nullopt, "-", B::None, false,
+       "Young-Laplace bridge table written by `wetcd bridge-table`. Default: data/bridge_table.h5 of the wetcd "
+       "source tree. Relative to the scene file."},
+      {"liquid.max_bridge_volume", VT::Real, "0.057", "R^3", B::Positive, false,
+       "V_max: a bridge holds at most this volume (units of R^3, R its harmonic mean radius); the excess goes "
+       "to the films of its two grains."},
+      {"liquid.threshold_volume", VT::Real, "0", "R^3", B::NonNegative, false,
+       "V_c: a bridge exerts its capillary force only from this volume on (units of R^3)."},
+      {"liquid.formation_fraction", VT::Real, "1", "-", B::Positive, false,
+       "Fraction of each grain's film that goes into the bridges the grain forms in a step (split equally "
+       "among them), in (0, 1]."},
+      {"liquid.redistribution", VT::Choice, "combined", "-", B::None, false,
+       "Where the liquid of a ruptured bridge goes on each of its grains (chapter Sec. 3.2): equal shares to "
+       "the grain's remaining bridges; pressure: in proportion to P_f - P_i with P_f = gamma / R; distance: "
+       "inversely to the distance L_i from the rupture point; combined: A (P_f - P_i) / L_i (Mani et al.). "
+       "A grain without bridges keeps it in its film.", {"equal", "pressure", "distance", "combined"}},
+      {"liquid.kappa", VT::Real, "0", "length^5/(force time)", B::NonNegativeOrInfinite, false,
+       "Inverse flow resistance of the film between the bridges of a grain: 0 no flow; finite: dV_i/dt = kappa "
+       "(mean P - P_i) over each grain's bridges (stepped linearly implicit); .inf: all bridges of a connected "
+       "set of grains at one Laplace pressure after every step."},
   };
 }
 }  // namespace
@@ -123,6 +169,7 @@ std::string describe(Bound b) {
     case B::None: return "";
     case B::Positive: return "> 0";
     case B::NonNegative: return ">= 0";
+    case B::NonNegativeOrInfinite: return ">= 0 or .inf";
     case B::UnitInterval: return "in (0, 1)";
     case B::AtLeastOne: return ">= 1";
   }

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <numbers>
 #include <sstream>
 
 #include "wetcd/core/errors.hpp"
@@ -42,7 +43,7 @@ bool to_real(const YAML::Node& n, double& out) {
   } catch (const YAML::Exception&) {
     return false;
   }
-  return std::isfinite(out);
+  return !std::isnan(out);
 }
 
 bool to_integer(const YAML::Node& n, long long& out) {
@@ -61,6 +62,7 @@ void check_bound(const Context& ctx, const std::string& key, const Parameter& p,
     case Bound::None: break;
     case Bound::Positive: ok = v > 0; break;
     case Bound::NonNegative: ok = v >= 0; break;
+    case Bound::NonNegativeOrInfinite: ok = v >= 0; break;
     case Bound::UnitInterval: ok = v > 0 && v < 1; break;
     case Bound::AtLeastOne: ok = v >= 1; break;
   }
@@ -73,7 +75,8 @@ void check_value(const Context& ctx, const std::string& key, const Parameter& p,
   long long k = 0;
   switch (p.type) {
     case ValueType::Real:
-      if (!to_real(n, v)) ctx.fail(key, "expected a number, got " + show(n));
+      if (!to_real(n, v) || (std::isinf(v) && p.bound != Bound::NonNegativeOrInfinite))
+        ctx.fail(key, "expected a number, got " + show(n));
       check_bound(ctx, key, p, n, v);
       break;
     case ValueType::Integer:
@@ -391,6 +394,7 @@ Scene build(const Context& ctx, YAML::Node root, const std::string& scene_dir) {
       }
       if (!w["friction"]) w["friction"] = YAML::Clone(root["contact"]["friction"]);
       ws.friction = w["friction"].as<double>();
+      ws.glue_depth = w["glue_depth"].as<double>();
       s.walls.push_back(ws);
     }
   }
@@ -418,9 +422,42 @@ Scene build(const Context& ctx, YAML::Node root, const std::string& scene_dir) {
   s.imbalance_threshold = root["parallel"]["imbalance_threshold"].as<double>();
   s.rebalance_every = root["parallel"]["rebalance_every"].as<std::uint64_t>();
   s.skin = root["parallel"]["skin"].as<double>();
-  s.liquid_model = root["liquid"]["model"].as<std::string>();
-  if (s.liquid_model != "none")
-    ctx.fail("liquid.model", "model '" + s.liquid_model + "' is not available in this version (only 'none')");
+  auto lq = root["liquid"];
+  s.liquid_model = lq["model"].as<std::string>();
+  if (s.liquid_model != "none" && s.liquid_model != "pendular")
+    ctx.fail("liquid.model", "model '" + s.liquid_model + "' is not available in this version (only 'none' and 'pendular')");
+  LiquidSpec& L = s.liquid;
+  L.model = s.liquid_model == "pendular" ? LiquidSpec::Model::Pendular : LiquidSpec::Model::None;
+  L.surface_tension = lq["surface_tension"].as<double>();
+  const double theta_deg = lq["contact_angle"].as<double>();
+  if (!(theta_deg < 90)) ctx.fail("liquid.contact_angle", "expected a value in [0, 90) degrees, got " + std::to_string(theta_deg));
+  L.contact_angle = theta_deg * std::numbers::pi / 180.0;
+  L.content = lq["content"].as<double>();
+  L.profile = lq["profile"].as<std::string>() == "gaussian" ? LiquidSpec::Profile::Gaussian : LiquidSpec::Profile::Uniform;
+  L.gaussian_amplitude = lq["gaussian_amplitude"].as<double>();
+  if (!lq["gaussian_center"]) lq["gaussian_center"] = 0.5 * (s.domain_min.z + s.domain_max.z);
+  L.gaussian_center = lq["gaussian_center"].as<double>();
+  L.gaussian_width = lq["gaussian_width"].as<double>();
+  L.table_force = lq["bridge_force"].as<std::string>() == "table";
+  if (lq["bridge_table"]) {
+    std::filesystem::path f = lq["bridge_table"].as<std::string>();
+    if (f.is_relative()) f = std::filesystem::path(scene_dir) / f;
+    L.bridge_table = f.string();
+  } else {
+    L.bridge_table = (std::filesystem::path(WETCD_SOURCE_DIR) / "data" / "bridge_table.h5").string();
+  }
+  L.max_bridge_volume = lq["max_bridge_volume"].as<double>();
+  L.threshold_volume = lq["threshold_volume"].as<double>();
+  if (!(L.threshold_volume < L.max_bridge_volume))
+    ctx.fail("liquid.threshold_volume", "must be below liquid.max_bridge_volume");
+  L.formation_fraction = lq["formation_fraction"].as<double>();
+  if (!(L.formation_fraction <= 1)) ctx.fail("liquid.formation_fraction", "expected a value in (0, 1]");
+  const std::string rule = lq["redistribution"].as<std::string>();
+  L.redistribution = rule == "equal"      ? LiquidSpec::Redistribution::Equal
+                     : rule == "pressure" ? LiquidSpec::Redistribution::Pressure
+                     : rule == "distance" ? LiquidSpec::Redistribution::Distance
+                                          : LiquidSpec::Redistribution::Combined;
+  L.kappa = lq["kappa"].as<double>();
 
   s.resolved = root;
   s.physics_hash = physics_fingerprint(root);

@@ -44,6 +44,8 @@ def _flow(v) -> str:
         return "true" if v else "false"
     if isinstance(v, str):
         return json.dumps(v)
+    if isinstance(v, float) and v in (float("inf"), float("-inf")):
+        return ".inf" if v > 0 else "-.inf"
     return repr(v)
 
 
@@ -165,6 +167,15 @@ def _oblique_stress_wall(scene, _tmp):
     scene["walls"][0].update(normal=[0, 1, 1], stress=1.0)
 
 
+def _pendular(keys: dict):
+    """Mutation that makes the scene pendular with the given liquid keys."""
+
+    def mutate(scene, _tmp):
+        scene["liquid"] = {"model": "pendular", "content": 0.01, **keys}
+
+    return mutate
+
+
 CASES = [
     # unknown keys
     Case("unknown_key_top_level", _set("colour", "red"), expect=["'colour'", "unknown key"]),
@@ -239,6 +250,25 @@ CASES = [
     # choices
     Case("liquid_model_unknown", _set("liquid.model", "honey"),
          expect=["'liquid.model'", "none", "pendular", "funicular", "pressure", "honey"]),
+    # the pendular liquid model
+    Case("liquid_model_not_available", _set("liquid.model", "funicular"), expect=["'liquid.model'", "funicular"]),
+    Case("liquid_contact_angle_right", _pendular({"contact_angle": 90}), expect=["'liquid.contact_angle'", "90"]),
+    Case("liquid_contact_angle_beyond_table", _pendular({"contact_angle": 65}),
+         expect=["'liquid.contact_angle'", "bridge table"]),
+    Case("liquid_content_negative", _pendular({"content": -0.01}), expect=["'liquid.content'"]),
+    Case("liquid_formation_fraction_above_one", _pendular({"formation_fraction": 1.5}),
+         expect=["'liquid.formation_fraction'"]),
+    Case("liquid_threshold_above_max", _pendular({"threshold_volume": 0.06}), expect=["'liquid.threshold_volume'"]),
+    Case("liquid_max_volume_beyond_table", _pendular({"max_bridge_volume": 0.5}),
+         expect=["'liquid.max_bridge_volume'", "bridge table"]),
+    Case("liquid_kappa_negative", _pendular({"kappa": -1}), expect=["'liquid.kappa'"]),
+    Case("liquid_kappa_text", _pendular({"kappa": "fast"}), expect=["'liquid.kappa'"]),
+    Case("liquid_redistribution_unknown", _pendular({"redistribution": "random"}),
+         expect=["'liquid.redistribution'", "combined"]),
+    Case("liquid_bridge_table_missing", _pendular({"bridge_table": "no_such_table.h5"}),
+         expect=["'liquid.bridge_table'", "no_such_table.h5"]),
+    Case("liquid_gaussian_width_zero", _pendular({"profile": "gaussian", "gaussian_width": 0}),
+         expect=["'liquid.gaussian_width'"]),
     # command line
     Case("set_without_equals", args=["--set", "solver.tolerance"], names_scene=False,
          expect=["--set", "solver.tolerance", "KEY=VALUE"]),
@@ -310,6 +340,16 @@ def _series_rows(out_dir):
     lines = (Path(out_dir) / "series.csv").read_text().splitlines()
     header = lines[0].split(",")
     return header, [dict(zip(header, l.split(","))) for l in lines[1:]]
+
+
+def test_valid_pendular_base_scene_runs(tmp_path, run_wetcd):
+    """The base scene with the pendular keys the liquid cases change, at valid values."""
+    scene = base_scene()
+    _pendular({"contact_angle": 30, "formation_fraction": 0.5, "threshold_volume": 0.01, "kappa": float("inf")})(scene, tmp_path)
+    _, out_dir = _run_ok(run_wetcd, tmp_path, scene, "pendular")
+    header, rows = _series_rows(out_dir)
+    assert "liquid_volume" in header and len(rows) >= 2
+    assert float(rows[-1]["liquid_volume"]) > 0
 
 
 def test_valid_base_scene_runs(tmp_path, run_wetcd):

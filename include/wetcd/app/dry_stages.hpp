@@ -15,7 +15,7 @@ namespace wetcd {
 
 // What the step started from, kept so that a failing step can still be checkpointed.
 struct StepStart {
-  std::vector<double> vx, vy, vz, wx, wy, wz;
+  std::vector<double> x, y, z, vx, vy, vz, wx, wy, wz;
   std::vector<Wall> walls;
   std::vector<double> rx, ry, rz;  // warm-start impulses of this step's contacts
   std::vector<double> wrx, wry, wrz;
@@ -26,6 +26,8 @@ struct StepStart {
 // Moves grains to the owners of their bins (repartitioning when the load is uneven), orders
 // the owned grains along the space-filling curve, builds the ghost layer, and finds this
 // step's contacts by linked cells, warm-started from last step's impulses (matched by ids).
+// Liquid bridges travel the same way, and every bridged pair enters the contact solve even
+// when its gap exceeds the search margin (the bridge's attraction acts through it).
 class NeighbourSearch : public Stage {
  public:
   NeighbourSearch(std::shared_ptr<parallel::Context> ctx, const Domain& domain, double curve_cell,
@@ -42,6 +44,7 @@ class NeighbourSearch : public Stage {
   WallContactSet next_walls_;
   std::vector<parallel::ContactRecord> records_;
   std::vector<parallel::WallContactRecord> wall_records_;
+  std::vector<parallel::BridgeRecord> bridge_records_;
 };
 
 // v* = v + dt g for mobile grains (ghosts too: they are copies); stress walls gain
@@ -67,6 +70,19 @@ class ContactSolve : public Stage {
 
  private:
   void reduce_walls(std::vector<double>& vn, double* sums);
+  // Grains glued to a stress-controlled wall move with it: the impulse changes of their
+  // contacts go to the wall's normal velocity after each sweep (Jacobi between the wall and its
+  // glued grains, like the ranks), and the grains take the wall's velocity.
+  void find_glued(const SimulationState& s);
+  void push_glued_walls(SimulationState& s, std::vector<double>& vn, bool all);
+  void move_glued(SimulationState& s, const std::vector<double>& vn);
+  struct GluedContact {
+    std::uint32_t contact, wall;
+    double sign;  // +1: the glued grain is j (gets +r), -1: it is i
+    double rx, ry, rz;  // impulse already passed to the wall
+  };
+  std::vector<GluedContact> glued_contacts_;
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> glued_grains_;  // (local index, wall) of stress walls
   std::shared_ptr<parallel::Context> ctx_;
   NlgsParameters prm_;
   NlgsSolver solver_;

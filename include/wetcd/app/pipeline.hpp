@@ -20,6 +20,9 @@ class Stage {
 class Pipeline {
  public:
   void add(std::unique_ptr<Stage> stage);
+  // Puts `stage` right after the stage called `name` (which must exist).
+  void insert_after(const std::string& name, std::unique_ptr<Stage> stage);
+  bool has(const std::string& name) const;
   void run(SimulationState& state);
   std::vector<std::string> stage_names() const;
   // Seconds spent in each stage so far, in pipeline order.

@@ -14,6 +14,7 @@
 #include "wetcd/app/state.hpp"
 #include "wetcd/io/state_record.hpp"
 #include "wetcd/io/xdmf.hpp"
+#include "wetcd/liquid/bridge_law.hpp"
 #include "wetcd/parallel/context.hpp"
 #include "wetcd/scene/scene.hpp"
 
@@ -47,7 +48,7 @@ class Simulation {
   // Collective: this rank's rows of the file, in global id order across ranks.
   io::StateRecord record(bool from_step_start = false) const;
   std::vector<std::string> series_columns() const;
-  std::vector<double> series_row(double wall_seconds) const;  // collective
+  std::vector<double> series_row(double wall_seconds);  // collective
   // Sums over all ranks (collective).
   double kinetic_energy() const;     // translation and rotation
   double rotational_energy() const;  // its rotational part
@@ -61,6 +62,8 @@ class Simulation {
   // checkpoint's partition was adopted.
   void distribute(bool partition);
   void validate_initial_state() const;
+  double liquid_reach(double rmax) const;
+  void glue_to_walls();
   void write_checkpoint(bool from_step_start);
   void write_snapshot();
   void write_profile() const;
@@ -73,6 +76,11 @@ class Simulation {
   SimulationState state_;
   Pipeline pipeline_;
   std::shared_ptr<StepStart> step_start_;
+  std::shared_ptr<const liquid::BridgeLaw> law_;  // pendular scenes
+  // Liquid sums over all ranks (collective): films, bridges.
+  std::pair<double, double> liquid_volumes() const;
+  std::uint64_t ruptures_reported_ = 0, slowed_reported_ = 0;  // counts up to the last series row (this rank)
+  bool pendular() const { return scene_.liquid.model == scene::LiquidSpec::Model::Pendular; }
   std::shared_ptr<parallel::Context> ctx_;
   std::vector<io::XdmfEntry> snapshots_;
   std::uint64_t first_step_ = 0;  // of this run (restart step or 0)

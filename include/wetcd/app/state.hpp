@@ -1,10 +1,12 @@
 #pragma once
 // Everything a step reads and writes: the locally relevant particles, walls, contacts of the
 // current step, and what the last step reported.
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
 #include "wetcd/contact/nlgs_solver.hpp"
+#include "wetcd/core/bridges.hpp"
 #include "wetcd/core/contacts.hpp"
 #include "wetcd/core/domain.hpp"
 #include "wetcd/core/particles.hpp"
@@ -20,6 +22,15 @@ struct SimulationState {
   std::vector<Wall> walls;
   ContactSet contacts;            // this step's after detection; the previous step's before
   WallContactSet wall_contacts;
+  BridgeSet bridges;              // liquid bridges held by this rank (pendular scenes)
+  // Grains glued to a wall (rough walls): (global id, wall index), sorted by id. They move
+  // with their wall; contacts with them push a stress-controlled wall.
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> glued;
+  // The wall a local grain is glued to, or -1 (sorted lookup in `glued`).
+  int glued_wall(std::uint64_t id) const {
+    const auto it = std::lower_bound(glued.begin(), glued.end(), std::make_pair(id, std::uint32_t(0)));
+    return it != glued.end() && it->first == id ? int(it->second) : -1;
+  }
   std::uint64_t step = 0;         // steps completed
   double dt = 0;
   double time() const { return double(step) * dt; }
@@ -29,10 +40,13 @@ struct SimulationState {
   bool pending_records = false;
   std::vector<parallel::ContactRecord> pending_contacts;
   std::vector<parallel::WallContactRecord> pending_wall_contacts;
+  std::vector<parallel::BridgeRecord> pending_bridges;
 
   NlgsReport last_solve;          // of the last step
   double max_overlap = 0;         // at the end of the last step, length
   std::uint64_t contact_updates = 0;  // summed over all steps of this run
+  std::uint64_t ruptures = 0, formations = 0;  // bridges this rank ruptured / formed, this run
+  std::uint64_t film_flow_limited = 0;  // grain-steps whose film flow was slowed (owned grains, this run)
 };
 
 }  // namespace wetcd

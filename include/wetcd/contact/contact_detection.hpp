@@ -26,6 +26,12 @@ class ContactDetection {
   void detect(const Particles& p, const std::vector<Wall>& walls, double margin, const ContactSet& previous,
               const WallContactSet& previous_walls, ContactSet& out, WallContactSet& out_walls);
 
+  // Adds the pairs (i[k], j[k]) (sorted by (i, j), i < j) that `out` lacks, with their geometry,
+  // Delassus entries and warm start from `previous`, keeping `out` ordered by (i, j). Pairs of
+  // two immobile grains are left out, as in detect.
+  void include_pairs(const Particles& p, const std::vector<std::uint32_t>& i, const std::vector<std::uint32_t>& j,
+                     const ContactSet& previous, ContactSet& out);
+
   // Largest overlap (positive number, 0 if none) of the pairs in the sets at the current positions.
   double max_overlap(const Particles& p, const std::vector<Wall>& walls, const ContactSet& c,
                      const WallContactSet& w) const;

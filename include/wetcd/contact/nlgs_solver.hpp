@@ -3,7 +3,8 @@
 // Unknowns are the contact impulses over the step. Each contact's local problem is solved
 // exactly: Signorini with the gap term (u_n >= -gap/dt at the end of the step, complementary
 // to r_n >= 0), then Coulomb (|r_t| <= mu r_n; for spheres the tangential Delassus block is
-// isotropic, so the projection of the sticking trial onto the disc is exact).
+// isotropic, so the projection of the sticking trial onto the disc is exact). A liquid
+// bridge shifts both bounds by its cohesive impulse dt F_cap (ContactSet::cohesion).
 // The kernel sees only the arrays it works on and never calls MPI; a caller that spreads
 // contacts over ranks exchanges velocity corrections between sweeps.
 #include <cstdint>

@@ -16,6 +16,9 @@ struct ContactSet {
   std::vector<double> inv_an;      // 1 / normal Delassus entry
   std::vector<double> inv_at;      // 1 / tangential Delassus entry
   std::vector<double> rx, ry, rz;  // impulse (warm-started)
+  // Cohesive impulse bound dt F_coh >= 0 of a liquid bridge on this pair (0 when dry):
+  // the normal impulse may go down to -cohesion, and friction is bounded by mu (r_n + cohesion).
+  std::vector<double> cohesion;
 
   std::size_t size() const { return i.size(); }
   void clear();

@@ -16,12 +16,15 @@ struct Particles {
   std::vector<double> radius;
   std::vector<double> inv_mass;     // 0 for fixed grains
   std::vector<double> inv_inertia;  // 1 / (2/5 m r^2), 0 for fixed grains
+  std::vector<double> film;         // liquid in the grain's wetting film (0 in dry scenes), volume
   std::size_t owned = 0;            // [0, owned) locally owned, [owned, size()) ghosts
 
   std::size_t size() const { return id.size(); }
   void resize(std::size_t n);
   // Reorders every array by `order` (new index k holds old index order[k]).
   void permute(const std::vector<std::uint32_t>& order);
+  // Copies every field of particle `from` onto index `to` (compaction).
+  void copy_within(std::size_t from, std::size_t to);
   Vec3 position(std::size_t i) const { return {x[i], y[i], z[i]}; }
   Vec3 velocity(std::size_t i) const { return {vx[i], vy[i], vz[i]}; }
   Vec3 angular_velocity(std::size_t i) const { return {wx[i], wy[i], wz[i]}; }

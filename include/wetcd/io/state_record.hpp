@@ -28,6 +28,12 @@ struct StateRecord {
   std::vector<std::uint64_t> contact_ids;  // M*2
   std::vector<double> contact_impulse;     // M*3, what ids[0] gives ids[1] over the step
 
+  // /bridges, B rows (liquid scenes: written together with film_volume), sorted by ids
+  std::vector<std::uint64_t> bridge_ids;  // B*2, ids[0] < ids[1]
+  std::vector<double> bridge_volume;      // B
+  std::vector<double> bridge_pressure;    // B, Laplace pressure
+  std::vector<double> bridge_force;       // B, capillary attraction at the step's start gap
+
   // /wall_contacts, K rows
   std::vector<std::uint64_t> wall_contact_particle;  // K (particle id)
   std::vector<std::uint32_t> wall_contact_wall;      // K (index into /walls)

@@ -19,9 +19,18 @@ class GhostLayer {
 
   // Drops the ghosts, then sends every owned particle whose bin belongs to another rank to
   // that rank, with the contact records it holds (those keyed by its id as lower id) and its
-  // wall contact records. Arrivals are appended to the owned particles.
+  // wall contact records and the liquid bridges it holds. Arrivals are appended to the owned
+  // particles.
   void migrate(Particles& p, const Decomposition& d, std::vector<ContactRecord>& contacts,
-               std::vector<WallContactRecord>& wall_contacts);
+               std::vector<WallContactRecord>& wall_contacts, std::vector<BridgeRecord>& bridges);
+  // Per-grain sums over all copies: `values` holds `width` numbers per locally relevant
+  // grain; the ghosts' numbers are added to their owners' (in rank order), and every ghost
+  // then gets its owner's total. Collective.
+  void sum_over_copies(const Particles& p, std::vector<double>& values, std::size_t width);
+  // The same with the smallest value instead of the sum.
+  void min_over_copies(const Particles& p, std::vector<double>& values, std::size_t width);
+  // The owners' numbers to their ghost copies (`width` per grain). Collective.
+  void refresh(const Particles& p, std::vector<double>& values, std::size_t width);
   // Appends the ghost layer (collective).
   void build(Particles& p, const Decomposition& d);
 
@@ -59,6 +68,7 @@ class GhostLayer {
   std::vector<double> true_inv_mass_, true_inv_inertia_;
   std::uint64_t bytes_sent_ = 0, messages_sent_ = 0, migrated_ = 0;
   void count(std::size_t bytes_per_rank_total, int messages);
+  void combine_over_copies(const Particles& p, std::vector<double>& values, std::size_t width, bool minimum);
 };
 
 }  // namespace wetcd::parallel

@@ -34,6 +34,7 @@ struct WallSpec {
   double stress = 0;
   double mass = 0;  // 0: the total grain mass (resolved once the grains exist)
   double friction = 0;
+  double glue_depth = 0;
 };
 
 struct SolverSpec {
@@ -45,6 +46,21 @@ struct SolverSpec {
 
 struct OutputSpec {
   std::uint64_t every = 100, snapshot_every = 0, checkpoint_every = 0;
+};
+
+struct LiquidSpec {
+  enum class Model { None, Pendular } model = Model::None;
+  double surface_tension = 1;
+  double contact_angle = 0;  // radians
+  enum class Profile { Uniform, Gaussian } profile = Profile::Uniform;
+  double content = 0;        // Wc
+  double gaussian_amplitude = 0, gaussian_center = 0, gaussian_width = 1;
+  bool table_force = false;  // liquid.bridge_force: table
+  std::string bridge_table;  // resolved path
+  double max_bridge_volume = 0.057, threshold_volume = 0;  // units of R^3
+  double formation_fraction = 1;
+  enum class Redistribution { Equal, Pressure, Distance, Combined } redistribution = Redistribution::Combined;
+  double kappa = 0;          // may be infinite
 };
 
 struct Scene {
@@ -69,6 +85,7 @@ struct Scene {
   std::uint64_t rebalance_every = 50;
   double skin = 1.0;  // ghost skin, in units of the largest radius
   std::string liquid_model = "none";
+  LiquidSpec liquid;
 
   YAML::Node resolved;       // the scene with defaults filled (what `wetcd check` prints)
   std::string physics_hash;  // fingerprint of everything but time, output, solver and parallel keys

@@ -1,0 +1,50 @@
+#pragma once
+// Force, rupture distance and Laplace pressure of one liquid bridge between grains of radii
+// R1, R2 (R = 2 R1 R2 / (R1 + R2), the harmonic mean), for the pendular model.
+//   force and rupture: the closed forms of Willett et al. (2000) (fast mode) or the
+//     Young-Laplace table (accurate mode);
+//   pressure: always the Young-Laplace table (Willett gives no pressure).
+// Below the table's smallest volume the small-bridge similarity of the toroidal solution is
+// used (lengths scale with sqrt(V/R), pressure with sqrt(R/V)); in the fast mode, gaps
+// beyond the table's rupture gap take the pressure at that gap.
+#include <memory>
+
+#include "wetcd/liquid/bridge_table.hpp"
+#include "wetcd/scene/scene.hpp"
+
+namespace wetcd::liquid {
+
+// Harmonic mean radius of a pair.
+inline double pair_radius(double r1, double r2) { return 2 * r1 * r2 / (r1 + r2); }
+
+class BridgeLaw {
+ public:
+  // `table` may be null when the scene needs no pressure and no table force.
+  BridgeLaw(const scene::LiquidSpec& spec, std::shared_ptr<const BridgeTable> table);
+
+  // Surface gap at which a bridge of volume v ruptures (criterion d3).
+  double rupture_gap(double volume, double radius) const;
+  // Attraction (> 0) at surface gap s (s <= 0: at contact); 0 below the threshold volume.
+  double force(double volume, double gap, double radius) const;
+  // Laplace pressure (inside minus outside; < 0 for concave bridges).
+  double pressure(double volume, double gap, double radius) const;
+  // dP/dV at fixed gap (central difference).
+  double pressure_slope(double volume, double gap, double radius) const;
+  // The largest volume a bridge may hold (V_max R^3).
+  double max_volume(double radius) const { return spec_.max_bridge_volume * radius * radius * radius; }
+  bool has_table() const { return table_ != nullptr; }
+  // The largest volume the table covers for this radius.
+  double table_volume_limit(double radius) const { return table_->axes().volume.back() * radius * radius * radius; }
+
+  // Willett et al. (2000), the closed forms of the fast mode (dimensionless: R = 1, gamma = 1).
+  static double willett_force(double volume, double gap, double theta);
+  static double willett_rupture_gap(double volume, double theta);
+
+ private:
+  double table_pressure(double v, double g) const;  // dimensionless
+  scene::LiquidSpec spec_;
+  std::shared_ptr<const BridgeTable> table_;
+  double cos_theta_;
+};
+
+}  // namespace wetcd::liquid

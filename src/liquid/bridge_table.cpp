@@ -1,0 +1,660 @@
+// Tabulated Young-Laplace bridges: generation, HDF5 file, interpolation and the
+// `wetcd bridge-table` command. See bridge_table.hpp for the layout and docs/YOUNG_LAPLACE.md
+// for the accuracy of the default table.
+#include "wetcd/liquid/bridge_table.hpp"
+
+#include <hdf5.h>
+#include <mpi.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+
+#include "wetcd/core/errors.hpp"
+#include "wetcd/io/hdf5_handle.hpp"
+#include "wetcd/liquid/young_laplace.hpp"
+
+namespace wetcd::liquid {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr char kGapAxisMeaning[] = "gap / rupture_gap(volume, theta)";
+
+// Default axes: V/R^3 from 1e-5 to 0.1 (the pendular range and past Eq. 4's validity; 8 per
+// decade), theta 0..60 deg and 41 scaled gaps; sized so that the interpolation error stays
+// below 1 % (docs/YOUNG_LAPLACE.md) while the file stays small (~0.3 MB).
+constexpr double kDefaultVolumeMin = 1e-5, kDefaultVolumeMax = 0.1;
+constexpr std::size_t kDefaultVolumes = 33, kDefaultGaps = 41;
+// 5 deg apart, and 2.5 deg near 0 where the rupture gap turns from quadratic to linear in theta.
+const std::vector<double> kDefaultThetaDegrees = {0,  2.5, 5,  10, 15, 20, 25,
+                                                  30, 35,  40, 45, 50, 55, 60};
+
+// The interpolation coordinate of a scaled gap u: t = (2/pi) asin(sqrt(u)). The default nodes
+// u_j = (1 - cos(pi j/(n-1)))/2 sit at t_j = j/(n-1); near rupture the force drops like
+// sqrt(1 - u), which is linear in t.
+double gap_coordinate(double scaled_gap) {
+  return 2 / kPi * std::asin(std::sqrt(std::clamp(scaled_gap, 0.0, 1.0)));
+}
+
+bool increasing(const std::vector<double>& axis) {
+  for (std::size_t i = 0; i < axis.size(); ++i)
+    if (!std::isfinite(axis[i]) || (i > 0 && !(axis[i] > axis[i - 1]))) return false;
+  return true;
+}
+
+// Position of x on an increasing axis: lower node and weight of the upper one. x must lie in
+// [front, back].
+struct AxisPosition {
+  std::size_t lower;
+  double weight;
+};
+
+AxisPosition locate(const std::vector<double>& axis, double x) {
+  const auto upper = std::upper_bound(axis.begin(), axis.end(), x);
+  std::size_t lower = upper == axis.begin() ? 0 : std::size_t(upper - axis.begin()) - 1;
+  lower = std::min(lower, axis.size() - 2);
+  const double weight = (x - axis[lower]) / (axis[lower + 1] - axis[lower]);
+  return {lower, std::clamp(weight, 0.0, 1.0)};
+}
+
+// Cubic Hermite interpolation on an increasing axis, as weights of the node values: slopes from
+// three-point (quadratic) differences, one-sided at the ends, or 0 at the first node when
+// zero_slope_at_front (the rupture gap at theta = 0, where it starts quadratically). Nodes
+// first .. first+3; entries outside the axis have weight 0.
+struct CubicWeights {
+  long first;
+  std::array<double, 4> weight;
+};
+
+CubicWeights cubic_weights(const std::vector<double>& axis, double x, bool zero_slope_at_front) {
+  const long n = long(axis.size());
+  const AxisPosition position = locate(axis, x);
+  const long i = long(position.lower);
+  CubicWeights w{i - 1, {0, 0, 0, 0}};
+  auto add = [&](long node, double weight) { w.weight[std::size_t(node - w.first)] += weight; };
+  const double h = axis[i + 1] - axis[i], t = position.weight;
+  add(i, 2 * t * t * t - 3 * t * t + 1);
+  add(i + 1, -2 * t * t * t + 3 * t * t);
+  // The slope at node k times the Hermite factor: distribute over the nodes it is made of.
+  auto add_slope = [&](long k, double factor) {
+    if (n == 2) {
+      add(0, -factor / (axis[1] - axis[0]));
+      add(1, factor / (axis[1] - axis[0]));
+      return;
+    }
+    if (k == 0 && zero_slope_at_front) return;
+    const long middle = std::clamp(k, 1L, n - 2);  // the three nodes middle-1 .. middle+1
+    const double h0 = axis[middle] - axis[middle - 1], h1 = axis[middle + 1] - axis[middle];
+    double c_left, c_middle, c_right;  // d/dx of the quadratic through them, at axis[k]
+    if (k == middle) {
+      c_left = -h1 / (h0 * (h0 + h1));
+      c_middle = (h1 - h0) / (h0 * h1);
+      c_right = h0 / (h1 * (h0 + h1));
+    } else if (k < middle) {
+      c_left = -(2 * h0 + h1) / (h0 * (h0 + h1));
+      c_middle = (h0 + h1) / (h0 * h1);
+      c_right = -h0 / (h1 * (h0 + h1));
+    } else {
+      c_left = h1 / (h0 * (h0 + h1));
+      c_middle = -(h0 + h1) / (h0 * h1);
+      c_right = (h0 + 2 * h1) / (h1 * (h0 + h1));
+    }
+    add(middle - 1, factor * c_left);
+    add(middle, factor * c_middle);
+    add(middle + 1, factor * c_right);
+  };
+  add_slope(i, h * (t * t * t - 2 * t * t + t));
+  add_slope(i + 1, h * (t * t * t - t * t));
+  return w;
+}
+
+// The force is interpolated divided by this shape of (V, s/s_c): Willett et al.'s (2000) fit
+// 1/(1 + 1.05 S + 2.5 S^2), S = s/sqrt(V), with s written as (s/s_c) times their rupture gap at
+// theta = 0. It carries the steep fall of the force over the first few per cent of s_c for small
+// V; being the same for every theta at a node (V, s/s_c), it leaves the dependence on theta,
+// which is nearly linear, as it is.
+double force_shape(double volume, double scaled_gap) {
+  const double cube_root = std::cbrt(volume);
+  const double s = scaled_gap * (cube_root + 0.1 * cube_root * cube_root) / std::sqrt(volume);
+  return 1 / (1 + 1.05 * s + 2.5 * s * s);
+}
+
+std::string number(double value) {
+  std::ostringstream out;
+  out.precision(6);
+  out << value;
+  return out.str();
+}
+
+// ---- 3-D datasets (the Hdf5File helpers stop at 2-D) -------------------------------------------
+
+void write_3d(io::Hdf5File& file, const std::string& dataset, const std::vector<double>& values,
+              const std::array<hsize_t, 3>& dims) {
+  io::DataspaceHandle space{H5Screate_simple(3, dims.data(), nullptr)};
+  if (!space.valid()) throw io::Hdf5Error(file.path(), dataset, "cannot create the dataspace");
+  io::DatasetHandle set{H5Dcreate2(file.id(), dataset.c_str(), H5T_IEEE_F64LE, space.get(),
+                                   H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT)};
+  if (!set.valid()) throw io::Hdf5Error(file.path(), dataset, "cannot create dataset");
+  // Independent transfer: the file is open on MPI_COMM_SELF.
+  if (H5Dwrite(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) < 0)
+    throw io::Hdf5Error(file.path(), dataset, "cannot write dataset");
+}
+
+// ---- reading --------------------------------------------------------------------------------
+
+class TableReader {
+ public:
+  explicit TableReader(const io::Hdf5File& file) : file_(file) {}
+
+  [[noreturn]] void fail(const std::string& dataset, const std::string& problem) const {
+    throw InputError(file_.path() + ": dataset '" + dataset + "': " + problem);
+  }
+
+  std::vector<double> axis(const std::string& dataset) const {
+    require_present(dataset, "a 1-D array of doubles");
+    const io::DatasetShape shape = shape_of(dataset, "a 1-D array of doubles");
+    if (shape.rank != 1) fail(dataset, "has " + describe(shape) + ", expected a 1-D array");
+    return read(dataset);
+  }
+
+  std::vector<double> table_2d(const std::string& dataset, std::size_t rows,
+                               std::size_t columns) const {
+    const std::string expected = "a (" + std::to_string(rows) + ", " + std::to_string(columns) +
+                                 ") array of doubles";
+    require_present(dataset, expected);
+    const io::DatasetShape shape = shape_of(dataset, expected);
+    if (shape.rank != 2 || shape.rows != rows || shape.columns != columns)
+      fail(dataset, "has " + describe(shape) + ", expected " + expected);
+    return read(dataset);
+  }
+
+  std::vector<double> table_3d(const std::string& dataset,
+                               const std::array<hsize_t, 3>& dims) const {
+    const std::string expected = "a (" + std::to_string(dims[0]) + ", " +
+                                 std::to_string(dims[1]) + ", " + std::to_string(dims[2]) +
+                                 ") array of doubles";
+    require_present(dataset, expected);
+    io::DatasetHandle set{H5Dopen2(file_.id(), dataset.c_str(), H5P_DEFAULT)};
+    if (!set.valid()) fail(dataset, "cannot be opened, expected " + expected);
+    io::DatatypeHandle type{H5Dget_type(set.get())};
+    if (!type.valid() || H5Tget_class(type.get()) != H5T_FLOAT)
+      fail(dataset, "does not hold floating-point values, expected " + expected);
+    io::DataspaceHandle space{H5Dget_space(set.get())};
+    const int rank = space.valid() ? H5Sget_simple_extent_ndims(space.get()) : -1;
+    std::array<hsize_t, 3> stored{0, 0, 0};
+    if (rank == 3) H5Sget_simple_extent_dims(space.get(), stored.data(), nullptr);
+    if (rank != 3 || stored != dims) {
+      std::string got = rank == 3 ? "shape (" + std::to_string(stored[0]) + ", " +
+                                        std::to_string(stored[1]) + ", " +
+                                        std::to_string(stored[2]) + ")"
+                                  : std::to_string(rank) + " dimensions";
+      fail(dataset, "has " + got + ", expected " + expected);
+    }
+    std::vector<double> values(dims[0] * dims[1] * dims[2]);
+    if (H5Dread(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()) < 0) {
+      H5Eclear2(H5E_DEFAULT);
+      fail(dataset, "cannot be read, expected " + expected);
+    }
+    return values;
+  }
+
+ private:
+  void require_present(const std::string& dataset, const std::string& expected) const {
+    if (!file_.exists(dataset)) fail(dataset, "is missing, expected " + expected);
+  }
+
+  // The layer's dataset_shape refuses datasets of more than 2 dimensions; say so plainly.
+  io::DatasetShape shape_of(const std::string& dataset, const std::string& expected) const {
+    try {
+      return file_.dataset_shape(dataset);
+    } catch (const io::Hdf5Error& e) {
+      fail(dataset, without_object(e.detail(), dataset) + ", expected " + expected);
+    }
+  }
+
+  std::vector<double> read(const std::string& dataset) const {
+    try {
+      return file_.read<double>(dataset);
+    } catch (const io::Hdf5Error& e) {
+      fail(dataset, without_object(e.detail(), dataset));
+    }
+  }
+
+  // The layer's messages start with the object's name, which ours already carry.
+  static std::string without_object(const std::string& detail, const std::string& dataset) {
+    const std::string prefix = dataset + ": ";
+    return detail.rfind(prefix, 0) == 0 ? detail.substr(prefix.size()) : detail;
+  }
+
+  static std::string describe(const io::DatasetShape& shape) {
+    if (shape.rank == 1) return "shape (" + std::to_string(shape.rows) + ")";
+    return "shape (" + std::to_string(shape.rows) + ", " + std::to_string(shape.columns) + ")";
+  }
+
+  const io::Hdf5File& file_;
+};
+
+// ---- the command line -----------------------------------------------------------------------
+
+const char* const kCommandUsage =
+    "usage: wetcd bridge-table OUT.h5 [--volumes MIN:MAX:N] [--gaps N] [--thetas DEG,DEG,...]\n"
+    "  Solves the Young-Laplace equation for liquid bridges between two equal spheres (R = 1,\n"
+    "  gamma = 1) and writes pressure, force and rupture gap over (V/R^3, s/s_c, theta).\n"
+    "  --volumes MIN:MAX:N   N log-spaced volumes V/R^3 in [MIN, MAX]   (default 1e-5:0.1:33)\n"
+    "  --gaps N              N scaled gaps s/s_c in [0, 1], crowded at both ends (default 41)\n"
+    "  --thetas DEG,...      contact angles in degrees, increasing, in [0, 70]\n"
+    "                        (default 0,2.5,5,10,15,...,60)\n";
+
+double parse_number(const std::string& text, const std::string& option) {
+  std::size_t used = 0;
+  double value = 0;
+  try {
+    value = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size() || !std::isfinite(value))
+    throw InputError(option + ": '" + text + "' is not a number");
+  return value;
+}
+
+std::size_t parse_count(const std::string& text, const std::string& option, std::size_t min) {
+  const double value = parse_number(text, option);
+  if (value != std::floor(value) || value < double(min) || value > 100000)
+    throw InputError(option + ": '" + text + "' is not a whole number >= " + std::to_string(min));
+  return std::size_t(value);
+}
+
+struct CommandOptions {
+  std::string output;
+  BridgeTable::Axes axes = default_bridge_table_axes();
+  bool help = false;
+};
+
+CommandOptions parse_command(int argc, char** argv) {
+  CommandOptions options;
+  for (int k = 2; k < argc; ++k) {
+    const std::string argument = argv[k];
+    auto value = [&]() {
+      if (k + 1 >= argc) throw InputError(argument + ": missing value");
+      return std::string(argv[++k]);
+    };
+    if (argument == "--help" || argument == "-h") {
+      options.help = true;
+    } else if (argument == "--volumes") {
+      const std::string text = value();
+      const auto first = text.find(':'), second = text.find(':', first + 1);
+      if (first == std::string::npos || second == std::string::npos)
+        throw InputError("--volumes: expected MIN:MAX:N, got '" + text + "'");
+      const double min = parse_number(text.substr(0, first), "--volumes");
+      const double max = parse_number(text.substr(first + 1, second - first - 1), "--volumes");
+      const std::size_t count = parse_count(text.substr(second + 1), "--volumes", 2);
+      if (!(min > 0 && max > min))
+        throw InputError("--volumes: expected 0 < MIN < MAX, got '" + text + "'");
+      options.axes.volume = log_spaced_volumes(min, max, count);
+    } else if (argument == "--gaps") {
+      options.axes.gap = scaled_gap_axis(parse_count(value(), "--gaps", 2));
+    } else if (argument == "--thetas") {
+      const std::string text = value();
+      std::vector<double> thetas;
+      std::size_t start = 0;
+      while (start <= text.size()) {
+        const std::size_t end = std::min(text.find(',', start), text.size());
+        const double degrees = parse_number(text.substr(start, end - start), "--thetas");
+        if (!(degrees >= 0 && degrees <= kLargestContactAngle * 180 / kPi))
+          throw InputError("--thetas: " + number(degrees) + " deg lies outside [0, 70]");
+        thetas.push_back(degrees * kPi / 180);
+        start = end + 1;
+      }
+      if (thetas.size() < 2 || !increasing(thetas))
+        throw InputError("--thetas: expected at least 2 increasing angles, got '" + text + "'");
+      options.axes.theta = thetas;
+    } else if (!argument.empty() && argument[0] == '-') {
+      throw InputError("unknown option '" + argument + "'");
+    } else if (options.output.empty()) {
+      options.output = argument;
+    } else {
+      throw InputError("unexpected argument '" + argument + "'");
+    }
+  }
+  if (!options.help && options.output.empty()) throw InputError("missing OUT.h5");
+  return options;
+}
+
+}  // namespace
+
+// ---- axes ---------------------------------------------------------------------------------------
+
+std::vector<double> log_spaced_volumes(double min, double max, std::size_t count) {
+  if (!(min > 0 && max > min && count >= 2))
+    throw std::invalid_argument("log_spaced_volumes: expected 0 < min < max and count >= 2");
+  std::vector<double> volumes(count);
+  const double step = std::log(max / min) / double(count - 1);
+  for (std::size_t i = 0; i < count; ++i) volumes[i] = min * std::exp(step * double(i));
+  volumes.front() = min;
+  volumes.back() = max;
+  return volumes;
+}
+
+std::vector<double> scaled_gap_axis(std::size_t count) {
+  if (count < 2) throw std::invalid_argument("scaled_gap_axis: expected count >= 2");
+  std::vector<double> gaps(count);
+  for (std::size_t j = 0; j < count; ++j) {
+    const double half_angle = kPi / 2 * double(j) / double(count - 1);
+    gaps[j] = std::sin(half_angle) * std::sin(half_angle);  // (1 - cos(pi j/(n-1)))/2
+  }
+  gaps.front() = 0;
+  gaps.back() = 1;
+  return gaps;
+}
+
+BridgeTable::Axes default_bridge_table_axes() {
+  BridgeTable::Axes axes;
+  axes.volume = log_spaced_volumes(kDefaultVolumeMin, kDefaultVolumeMax, kDefaultVolumes);
+  axes.gap = scaled_gap_axis(kDefaultGaps);
+  for (double degrees : kDefaultThetaDegrees) axes.theta.push_back(degrees * kPi / 180);
+  return axes;
+}
+
+// ---- the table ------------------------------------------------------------------------------
+
+std::string BridgeTable::axes_problem(const Axes& axes, std::string* axis) {
+  auto problem = [&](const char* name, const std::string& what) {
+    if (axis) *axis = name;
+    return what;
+  };
+  if (axes.volume.size() < 2 || !increasing(axes.volume) || !(axes.volume.front() > 0))
+    return problem("/volume", "expected at least 2 increasing volumes, all > 0");
+  if (axes.gap.size() < 2 || !increasing(axes.gap) || axes.gap.front() != 0 ||
+      axes.gap.back() != 1)
+    return problem("/gap", "expected at least 2 increasing scaled gaps from 0 to 1 (" +
+                               std::string(kGapAxisMeaning) + ")");
+  if (axes.theta.size() < 2 || !increasing(axes.theta) || !(axes.theta.front() >= 0) ||
+      !(axes.theta.back() <= kLargestContactAngle))
+    return problem("/theta",
+                   "expected at least 2 increasing contact angles in [0, 70 deg], in radians");
+  return "";
+}
+
+void BridgeTable::prepare_interpolation() {
+  log_volume_.clear();
+  gap_coordinate_.clear();
+  for (double v : axes_.volume) log_volume_.push_back(std::log(v));
+  for (double u : axes_.gap) gap_coordinate_.push_back(gap_coordinate(u));
+  // What is interpolated: F / force_shape and P sqrt(V) (the pressure of a small bridge goes as
+  // 1/sqrt(V)), both smooth over the cells; NaN stays NaN.
+  const std::size_t nv = axes_.volume.size(), ns = axes_.gap.size(), nt = axes_.theta.size();
+  log_rupture_gap_.clear();
+  for (double gap : rupture_gap_) log_rupture_gap_.push_back(gap > 0 ? std::log(gap) : kNaN);
+  force_ratio_.assign(force_.size(), 0);
+  scaled_pressure_.assign(pressure_.size(), 0);
+  for (std::size_t i = 0; i < nv; ++i)
+    for (std::size_t j = 0; j < ns; ++j)
+      for (std::size_t k = 0; k < nt; ++k) {
+        const std::size_t node = (i * ns + j) * nt + k;
+        force_ratio_[node] = force_[node] / force_shape(axes_.volume[i], axes_.gap[j]);
+        scaled_pressure_[node] = pressure_[node] * std::sqrt(axes_.volume[i]);
+      }
+}
+
+BridgeTable BridgeTable::generate(const Axes& axes) { return generate_reporting(axes, {}); }
+
+BridgeTable BridgeTable::generate_reporting(
+    const Axes& axes, const std::function<void(std::size_t, std::size_t)>& progress) {
+  std::string axis;
+  const std::string problem = axes_problem(axes, &axis);
+  if (!problem.empty())
+    throw std::invalid_argument("BridgeTable::generate: " + axis + ": " + problem);
+  BridgeTable table;
+  table.axes_ = axes;
+  const std::size_t nv = axes.volume.size(), ns = axes.gap.size(), nt = axes.theta.size();
+  table.pressure_.assign(nv * ns * nt, kNaN);
+  table.force_.assign(nv * ns * nt, kNaN);
+  table.rupture_gap_.assign(nv * nt, kNaN);
+  std::size_t done = 0;
+  for (std::size_t k = 0; k < nt; ++k) {
+    for (std::size_t i = 0; i < nv; ++i) {
+      const double volume = axes.volume[i], theta = axes.theta[k];
+      try {
+        const BridgeRupture rupture = young_laplace_rupture(volume, theta);
+        table.rupture_gap_[i * nt + k] = rupture.gap;
+        std::vector<double> gaps(ns);
+        for (std::size_t j = 0; j < ns; ++j) gaps[j] = axes.gap[j] * rupture.gap;
+        gaps.back() = rupture.gap;  // exactly the fold
+        const std::vector<BridgeShape> bridges =
+            young_laplace_bridges_at_gaps(volume, theta, gaps, rupture);
+        for (std::size_t j = 0; j < ns; ++j) {
+          if (!bridges[j].exists) continue;
+          table.pressure_[(i * ns + j) * nt + k] = bridges[j].pressure;
+          table.force_[(i * ns + j) * nt + k] = bridges[j].force;
+        }
+      } catch (const RuntimeFailure&) {
+        // The row stays NaN: the command reports it, interpolation refuses it.
+      }
+      if (progress) progress(++done, nv * nt);
+    }
+  }
+  table.prepare_interpolation();
+  return table;
+}
+
+void BridgeTable::write(const std::string& path) const {
+  const std::string temporary = path + ".tmp";
+  const std::size_t nv = axes_.volume.size(), ns = axes_.gap.size(), nt = axes_.theta.size();
+  try {
+    io::Hdf5File file(temporary, MPI_COMM_SELF, io::Hdf5File::Mode::CreateTruncate);
+    file.write_1d<double>("/volume", axes_.volume, io::all_rows(nv));
+    file.write_1d<double>("/gap", axes_.gap, io::all_rows(ns));
+    file.write_1d<double>("/theta", axes_.theta, io::all_rows(nt));
+    write_3d(file, "/pressure", pressure_, {nv, ns, nt});
+    write_3d(file, "/force", force_, {nv, ns, nt});
+    file.write_2d<double>("/rupture_gap", rupture_gap_, nt, io::all_rows(nv));
+    file.write_string_attribute("/", "gap_axis", kGapAxisMeaning);
+    file.write_string_attribute("/", "units", "R = 1, gamma = 1; theta in radians");
+    file.write_string_attribute("/", "kind", "wetcd Young-Laplace bridge table");
+    file.close();
+  } catch (const io::Hdf5Error& e) {
+    std::error_code ignored;
+    fs::remove(temporary, ignored);
+    throw RuntimeFailure("cannot write bridge table " + path + ": " + e.what());
+  }
+  std::error_code error;
+  fs::rename(temporary, path, error);
+  if (error)
+    throw RuntimeFailure("cannot write bridge table " + path + ": cannot rename " + temporary +
+                         ": " + error.message());
+}
+
+BridgeTable BridgeTable::read(const std::string& path) {
+  std::error_code error;
+  const fs::file_status status = fs::status(path, error);
+  if (!fs::exists(status)) throw InputError(path + ": no such file");
+  if (!fs::is_regular_file(status)) throw InputError(path + ": is not a regular file");
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  const bool is_hdf5 = H5Fis_hdf5(path.c_str()) > 0;
+  H5Eclear2(H5E_DEFAULT);
+  if (!is_hdf5) throw InputError(path + ": is not an HDF5 file");
+
+  BridgeTable table;
+  try {
+    const io::Hdf5File file(path, MPI_COMM_SELF, io::Hdf5File::Mode::ReadOnly);
+    const TableReader reader(file);
+    table.axes_.volume = reader.axis("/volume");
+    table.axes_.gap = reader.axis("/gap");
+    table.axes_.theta = reader.axis("/theta");
+    std::string axis;
+    const std::string problem = axes_problem(table.axes_, &axis);
+    if (!problem.empty()) reader.fail(axis, problem);
+    const hsize_t nv = table.axes_.volume.size(), ns = table.axes_.gap.size(),
+                  nt = table.axes_.theta.size();
+    table.pressure_ = reader.table_3d("/pressure", {nv, ns, nt});
+    table.force_ = reader.table_3d("/force", {nv, ns, nt});
+    table.rupture_gap_ = reader.table_2d("/rupture_gap", nv, nt);
+    for (double gap : table.rupture_gap_)
+      if (!(std::isnan(gap) || (std::isfinite(gap) && gap > 0)))
+        reader.fail("/rupture_gap",
+                    "expected values > 0 (or NaN where absent), found " + number(gap));
+  } catch (const io::Hdf5Error& e) {
+    throw InputError(path + ": " + e.detail());
+  }
+  table.prepare_interpolation();
+  return table;
+}
+
+bool BridgeTable::covers(double volume, double theta) const {
+  // Round-off past an end (a volume computed as V/R^3, an angle converted from degrees) still
+  // counts as inside; the interpolation clamps to the end node.
+  constexpr double kSlack = 1e-12;
+  return !axes_.volume.empty() && volume >= axes_.volume.front() * (1 - kSlack) &&
+         volume <= axes_.volume.back() * (1 + kSlack) && theta >= axes_.theta.front() - kSlack &&
+         theta <= axes_.theta.back() + kSlack;
+}
+
+double BridgeTable::rupture_gap(double volume, double theta) const {
+  if (!covers(volume, theta))
+    throw std::out_of_range("BridgeTable: (V = " + number(volume) + ", theta = " + number(theta) +
+                            ") lies outside the table");
+  // Cubic in both directions: the force falls like sqrt(1 - s/s_c) before rupture, so an error
+  // in s_c shows up magnified there (docs/YOUNG_LAPLACE.md).
+  const long nv = long(axes_.volume.size()), nt = long(axes_.theta.size());
+  const CubicWeights v = cubic_weights(log_volume_, std::log(volume), false);
+  const CubicWeights t = cubic_weights(axes_.theta, theta, axes_.theta.front() == 0);
+  double log_gap = 0;
+  for (long a = 0; a < 4; ++a)
+    for (long c = 0; c < 4; ++c) {
+      const double weight = v.weight[a] * t.weight[c];
+      const long i = v.first + a, k = t.first + c;
+      if (weight == 0 || i < 0 || i >= nv || k < 0 || k >= nt) continue;
+      const double node = log_rupture_gap_[std::size_t(i * nt + k)];
+      if (std::isnan(node))
+        throw std::out_of_range("BridgeTable: no rupture gap tabulated near (V = " +
+                                number(volume) + ", theta = " + number(theta) + ")");
+      log_gap += weight * node;
+    }
+  return std::exp(log_gap);
+}
+
+double BridgeTable::interpolate(const std::vector<double>& values, double volume, double gap,
+                                double theta, const char* what, double* scaled_gap) const {
+  const double rupture = rupture_gap(volume, theta);  // throws outside the table
+  if (!(gap >= 0 && gap <= rupture))
+    throw std::out_of_range(std::string("BridgeTable::") + what + ": gap " + number(gap) +
+                            " lies outside [0, rupture gap " + number(rupture) + "]");
+  const std::size_t ns = axes_.gap.size(), nt = axes_.theta.size();
+  const AxisPosition v = locate(log_volume_, std::log(volume));
+  const double u = std::min(gap / rupture, 1.0);
+  if (scaled_gap) *scaled_gap = u;
+  const AxisPosition s = locate(gap_coordinate_, gap_coordinate(u));
+  const AxisPosition t = locate(axes_.theta, theta);
+  double sum = 0;
+  for (int a = 0; a < 2; ++a)
+    for (int b = 0; b < 2; ++b)
+      for (int c = 0; c < 2; ++c) {
+        const double weight = (a ? v.weight : 1 - v.weight) * (b ? s.weight : 1 - s.weight) *
+                              (c ? t.weight : 1 - t.weight);
+        if (weight == 0) continue;
+        const double node = values[((v.lower + a) * ns + s.lower + b) * nt + t.lower + c];
+        if (std::isnan(node))
+          throw std::out_of_range(std::string("BridgeTable::") + what +
+                                  ": no bridge tabulated at a node next to (V = " +
+                                  number(volume) + ", s = " + number(gap) +
+                                  ", theta = " + number(theta) + ")");
+        sum += weight * node;
+      }
+  return sum;
+}
+
+double BridgeTable::pressure(double volume, double gap, double theta) const {
+  return interpolate(scaled_pressure_, volume, gap, theta, "pressure") / std::sqrt(volume);
+}
+
+double BridgeTable::force(double volume, double gap, double theta) const {
+  double scaled_gap = 0;
+  const double ratio = interpolate(force_ratio_, volume, gap, theta, "force", &scaled_gap);
+  return ratio * force_shape(volume, scaled_gap);
+}
+
+// ---- `wetcd bridge-table` -----------------------------------------------------------------------
+
+int bridge_table_command(int argc, char** argv) {
+  CommandOptions options;
+  try {
+    options = parse_command(argc, argv);
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "wetcd bridge-table: error: %s (wetcd bridge-table --help)\n", e.what());
+    return 1;
+  }
+  if (options.help) {
+    std::fputs(kCommandUsage, stdout);
+    return 0;
+  }
+
+  // The HDF5 layer goes through MPI-IO; this command runs before main() starts MPI.
+  int initialised = 0;
+  MPI_Initialized(&initialised);
+  if (!initialised) MPI_Init(nullptr, nullptr);
+  int rank = 0;
+  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+  int code = 0;
+  if (rank == 0) {  // one table; further ranks of an mpirun have nothing to do
+    const BridgeTable::Axes& axes = options.axes;
+    const auto start = std::chrono::steady_clock::now();
+    auto seconds = [&] {
+      return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    };
+    std::printf("wetcd bridge-table: %zu volumes [%g, %g] x %zu scaled gaps x %zu contact angles "
+                "[%g, %g] deg -> %s\n",
+                axes.volume.size(), axes.volume.front(), axes.volume.back(), axes.gap.size(),
+                axes.theta.size(), axes.theta.front() * 180 / kPi, axes.theta.back() * 180 / kPi,
+                options.output.c_str());
+    std::fflush(stdout);
+    std::size_t next_report = 1;
+    auto progress = [&](std::size_t done, std::size_t total) {
+      // One line per contact angle.
+      if (done * axes.theta.size() >= next_report * total) {
+        std::printf("  %zu/%zu contact angles done, %.1f s\n", next_report, axes.theta.size(),
+                    seconds());
+        std::fflush(stdout);
+        ++next_report;
+      }
+    };
+    try {
+      const BridgeTable table = BridgeTable::generate_reporting(axes, progress);
+      std::size_t missing = 0;
+      for (double value : table.force_) missing += std::isnan(value);
+      for (double value : table.rupture_gap_) missing += std::isnan(value);
+      if (missing > 0) {
+        std::fprintf(stderr,
+                     "wetcd bridge-table: runtime failure: the solver missed %zu nodes; "
+                     "nothing written\n",
+                     missing);
+        code = 2;
+      } else {
+        table.write(options.output);
+        std::printf("wetcd bridge-table: wrote %s in %.1f s\n", options.output.c_str(), seconds());
+      }
+    } catch (const RuntimeFailure& e) {
+      std::fprintf(stderr, "wetcd bridge-table: runtime failure: %s\n", e.what());
+      code = 2;
+    } catch (const std::invalid_argument& e) {
+      std::fprintf(stderr, "wetcd bridge-table: error: %s\n", e.what());
+      code = 1;
+    }
+  }
+  MPI_Bcast(&code, 1, MPI_INT, 0, MPI_COMM_WORLD);
+  if (!initialised) MPI_Finalize();
+  return code;
+}
+
+}  // namespace wetcd::liquid
