@@ -128,7 +128,7 @@ void ContactSolve::find_glued(const SimulationState& s) {
   }
 }
 
-void ContactSolve::push_glued_walls(SimulationState& s, std::vector<double>& vn, bool all) {
+void ContactSolve::push_glued_walls(SimulationState& s, std::vector<double>& vn) {
   const ContactSet& c = s.contacts;
   for (GluedContact& g : glued_contacts_) {
     const Wall& w = s.walls[g.wall];
@@ -136,7 +136,6 @@ void ContactSolve::push_glued_walls(SimulationState& s, std::vector<double>& vn,
     vn[g.wall] += g.sign * w.inv_mass() * (dx * w.normal.x + dy * w.normal.y + dz * w.normal.z);
     g.rx = c.rx[g.contact], g.ry = c.ry[g.contact], g.rz = c.rz[g.contact];
   }
-  (void)all;
 }
 
 void ContactSolve::move_glued(SimulationState& s, const std::vector<double>& vn) {
@@ -174,7 +173,7 @@ void ContactSolve::run(SimulationState& s) {
     for (const Wall& w : s.walls) wall_vn_start_.push_back(dot(w.velocity, w.normal));
   }
   solver_.begin(p, s.walls, s.contacts, s.wall_contacts);
-  push_glued_walls(s, solver_.wall_normal_velocity(), true);  // the warm start's share
+  push_glued_walls(s, solver_.wall_normal_velocity());  // the warm start's share
   if (across_ranks) {
     ghosts.reduce_and_refresh(p);
     reduce_walls(solver_.wall_normal_velocity(), nullptr);
@@ -189,7 +188,7 @@ void ContactSolve::run(SimulationState& s) {
     }
     const SweepSums local_sums = solver_.sweep(p, s.walls, s.contacts, s.wall_contacts, prm_, s.step, it);
     double sums[2] = {local_sums.change, local_sums.total};
-    push_glued_walls(s, solver_.wall_normal_velocity(), false);
+    push_glued_walls(s, solver_.wall_normal_velocity());
     if (across_ranks) {
       ghosts.reduce_and_refresh(p);
       reduce_walls(solver_.wall_normal_velocity(), sums);

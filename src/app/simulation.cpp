@@ -395,8 +395,8 @@ std::vector<std::string> Simulation::series_columns() const {
   }
   for (const char* s : {"stress_xx", "stress_yy", "stress_zz"}) c.push_back(s);
   if (pendular())
-    for (const char* s : {"liquid_volume", "film_volume", "bridge_volume", "bridges", "ruptures", "capillary_force",
-                          "film_flow_slowed"})
+    for (const char* s : {"liquid_volume", "film_volume", "bridge_volume", "bridges", "ruptures", "bridges_formed",
+                          "capillary_force", "film_flow_slowed"})
       c.push_back(s);
   return c;
 }
@@ -444,9 +444,11 @@ std::vector<double> Simulation::series_row(double wall_seconds) {
     v.push_back(bridges);
     v.push_back(double(comm.sum(std::uint64_t(state_.pending_records ? state_.pending_bridges.size() : state_.bridges.size()))));
     v.push_back(double(comm.sum(state_.ruptures - ruptures_reported_)));
+    v.push_back(double(comm.sum(state_.formations - formations_reported_)));
     v.push_back(comm.sum(force));
     v.push_back(double(comm.sum(state_.film_flow_limited - slowed_reported_)));
     ruptures_reported_ = state_.ruptures;
+    formations_reported_ = state_.formations;
     slowed_reported_ = state_.film_flow_limited;
   }
   return v;

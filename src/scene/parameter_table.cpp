@@ -212,7 +212,20 @@ std::string scene_keys_markdown() {
         "| `wall.NAME.position` | length | the wall's point projected on its normal (p . n) |\n"
         "| `wall.NAME.force` | force | normal load the grains put on the wall over the step (> 0 pushing) |\n"
         "| `stress_xx`, `stress_yy`, `stress_zz` | force/length^2 | Love-Weber stress of the contact network "
-        "(sum of f (x) branch over grain-grain and grain-wall contacts) over the domain volume, compression > 0 |\n";
+        "(sum of f (x) branch over grain-grain and grain-wall contacts) over the domain volume, compression > 0 |\n"
+        "\nPendular scenes (`liquid.model: pendular`) add:\n\n"
+        "| column | unit | meaning |\n|---|---|---|\n"
+        "| `liquid_volume` | length^3 | all liquid: films plus bridges (conserved to round-off) |\n"
+        "| `film_volume`, `bridge_volume` | length^3 | its two parts |\n"
+        "| `bridges` | - | liquid bridges now |\n"
+        "| `ruptures`, `bridges_formed` | - | bridges ruptured (criterion d3, or drained at kappa = .inf) and formed "
+        "since the previous row |\n"
+        "| `capillary_force` | force | sum of the bridges' capillary forces at the last step's start |\n"
+        "| `film_flow_slowed` | - | grain-steps since the previous row whose film flow was slowed so that no bridge "
+        "gave more than a quarter of its volume (finite kappa) |\n"
+        "\nSnapshots and checkpoints of pendular scenes hold `/particles/film_volume` and `/bridges/ids` (B x 2, "
+        "lower id first), `/bridges/volume`, `/bridges/pressure` (Laplace pressure at the written positions) and "
+        "`/bridges/force` (capillary force at the step's start gap).\n";
   return md.str();
 }
 

@@ -3,6 +3,7 @@ against the closed form, liquid conservation under shear for every redistributio
 film-flow setting, kappa = 0 and infinite, and the extremes. The 2-rank runs are in
 test_pendular_mpi.py."""
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -54,6 +55,12 @@ def test_two_grains_pulled_apart_follow_the_closed_form_and_rupture_at_s_c(run_w
     total = series["liquid_volume"]
     assert np.max(np.abs(total - V)) <= 1e-15 * V
     assert series["ruptures"].sum() == 1
+    assert series["bridges_formed"].sum() == 0  # the bridge formed at set-up, before the first row
+    # every column of a pendular series is documented in docs/SCENES.md
+    docs = (Path(__file__).resolve().parents[2] / "docs" / "SCENES.md").read_text()
+    header = (out / "series.csv").read_text().splitlines()[0].split(",")
+    for column in header:
+        assert f"`{column}`" in docs, column
 
 
 def read_snapshot_zero(out):

@@ -74,7 +74,7 @@ class ContactSolve : public Stage {
   // contacts go to the wall's normal velocity after each sweep (Jacobi between the wall and its
   // glued grains, like the ranks), and the grains take the wall's velocity.
   void find_glued(const SimulationState& s);
-  void push_glued_walls(SimulationState& s, std::vector<double>& vn, bool all);
+  void push_glued_walls(SimulationState& s, std::vector<double>& vn);
   void move_glued(SimulationState& s, const std::vector<double>& vn);
   struct GluedContact {
     std::uint32_t contact, wall;

@@ -79,7 +79,8 @@ class Simulation {
   std::shared_ptr<const liquid::BridgeLaw> law_;  // pendular scenes
   // Liquid sums over all ranks (collective): films, bridges.
   std::pair<double, double> liquid_volumes() const;
-  std::uint64_t ruptures_reported_ = 0, slowed_reported_ = 0;  // counts up to the last series row (this rank)
+  // counts up to the last series row (this rank)
+  std::uint64_t ruptures_reported_ = 0, formations_reported_ = 0, slowed_reported_ = 0;
   bool pendular() const { return scene_.liquid.model == scene::LiquidSpec::Model::Pendular; }
   std::shared_ptr<parallel::Context> ctx_;
   std::vector<io::XdmfEntry> snapshots_;
