@@ -152,11 +152,12 @@ def main() -> int:
     for path in filter(None, a.merge.split(",")):
         with open(path, newline="") as f:
             for r in csv.DictReader(f):
-                row = {k: (v if k == "sweep" else float(v)) for k, v in r.items()}
+                integers = {"count", "steps", "max_iterations", "cap_hits", "contact_updates", "final_contacts"}
+                row = {k: (v if k == "sweep" else int(float(v)) if k in integers else float(v)) for k, v in r.items()}
                 if not any(x["sweep"] == row["sweep"] and x["tolerance"] == row["tolerance"]
                            and x["dt"] == row["dt"] for x in rows):
                     rows.append(row)
-    rows.sort(key=lambda r: (r["sweep"] != "tolerance", r["tolerance"] if r["sweep"] == "tolerance" else r["dt"]))
+    rows.sort(key=lambda r: (r["sweep"] != "tolerance", -r["tolerance"] if r["sweep"] == "tolerance" else r["dt"]))
 
     res_dir = Path(a.results)
     res_dir.mkdir(parents=True, exist_ok=True)

@@ -23,3 +23,6 @@ foreach(test_file ${SCENE_TESTS})
   set_tests_properties(scenes.${test_name} PROPERTIES FIXTURES_REQUIRED venv LABELS scenes
                        ENVIRONMENT "WETCD_EXE=$<TARGET_FILE:wetcd>;WETCD_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endforeach()
+# The 5000-grain deposition on 1, 2 and 3 ranks takes 5 to 11 minutes alone and more when the
+# other scene tests share the two cores; the default of scripts/test.sh (900 s) is too short.
+set_tests_properties(scenes.test_mpi PROPERTIES TIMEOUT 1800)
