@@ -56,11 +56,7 @@ void NeighbourSearch::run(SimulationState& s) {
     std::size_t kept = 0;
     for (std::size_t k = 0; k < next_walls_.size(); ++k) {
       if (s.glued_wall(p.id[next_walls_.particle[k]]) >= 0) continue;
-      next_walls_.wall[kept] = next_walls_.wall[k], next_walls_.particle[kept] = next_walls_.particle[k];
-      next_walls_.gap[kept] = next_walls_.gap[k], next_walls_.inv_an[kept] = next_walls_.inv_an[k];
-      next_walls_.inv_at[kept] = next_walls_.inv_at[k];
-      next_walls_.rx[kept] = next_walls_.rx[k], next_walls_.ry[kept] = next_walls_.ry[k], next_walls_.rz[kept] = next_walls_.rz[k];
-      ++kept;
+      next_walls_.copy_within(k, kept++);
     }
     next_walls_.resize(kept);
   }

@@ -35,10 +35,7 @@ bool before(std::uint32_t ai, std::uint32_t aj, std::uint32_t bi, std::uint32_t 
 void remove_marked(BridgeSet& b, const std::vector<char>& gone) {
   std::size_t kept = 0;
   for (std::size_t k = 0; k < b.size(); ++k) {
-    if (gone[k]) continue;
-    b.i[kept] = b.i[k], b.j[kept] = b.j[k], b.volume[kept] = b.volume[k];
-    b.gap[kept] = b.gap[k], b.force[kept] = b.force[k], b.pressure[kept] = b.pressure[k];
-    ++kept;
+    if (!gone[k]) b.copy_within(k, kept++);
   }
   b.resize(kept);
 }
@@ -141,8 +138,10 @@ void BridgeUpdate::rupture_and_redistribute(SimulationState& s) {
   // points (from the grain's centre), and the number of its bridges that remain.
   constexpr std::size_t W = 5;
   per_grain_.assign(n * W, 0.0);
-  std::vector<char> gone(b.size(), 0);
-  std::vector<double> normals(3 * b.size());
+  std::vector<char>& gone = gone_;
+  std::vector<double>& normals = normals_;
+  gone.assign(b.size(), 0);
+  normals.resize(3 * b.size());
   std::uint64_t ruptured = 0;
   for (std::size_t q = 0; q < b.size(); ++q) {
     const std::uint32_t i = b.i[q], j = b.j[q];
@@ -186,7 +185,12 @@ void BridgeUpdate::rupture_and_redistribute(SimulationState& s) {
     }
     return w;
   };
-  std::vector<double> total_weight(n, 0.0), wi(b.size()), wj(b.size());
+  std::vector<double>& total_weight = total_weight_;
+  std::vector<double>& wi = weight_i_;
+  std::vector<double>& wj = weight_j_;
+  total_weight.assign(n, 0.0);
+  wi.assign(b.size(), 0.0);
+  wj.assign(b.size(), 0.0);
   for (std::size_t q = 0; q < b.size(); ++q) {
     if (gone[q]) continue;
     const std::uint32_t i = b.i[q], j = b.j[q];
@@ -227,7 +231,8 @@ void BridgeUpdate::film_flow(SimulationState& s) {
   // overshoot, the factor 2 sharing the bridge between its two grains) for large ones.
   const double hk = s.dt * spec_.kappa;
   per_grain_.assign(2 * n, 0.0);  // sum w_b P_b, sum w_b
-  std::vector<double> w(b.size());
+  std::vector<double>& w = weight_i_;
+  w.resize(b.size());
   for (std::size_t q = 0; q < b.size(); ++q) {
     const std::uint32_t i = b.i[q], j = b.j[q];
     const double R = liquid::pair_radius(p.radius[i], p.radius[j]);
@@ -241,7 +246,10 @@ void BridgeUpdate::film_flow(SimulationState& s) {
   // outflow. Each grain's flows are then slowed by one factor (so they still add to zero) until
   // no bridge gives more than a quarter of its volume to either of its grains in the step; the
   // series counts these grain-steps (film_flow_slowed).
-  std::vector<double> dvi(b.size()), dvj(b.size());
+  std::vector<double>& dvi = normals_;  // free again after the rupture pass
+  std::vector<double>& dvj = weight_j_;
+  dvi.resize(b.size());
+  dvj.resize(b.size());
   slowdown_.assign(n, 1.0);  // the slow-down factor of each grain
   for (std::size_t q = 0; q < b.size(); ++q) {
     const std::uint32_t i = b.i[q], j = b.j[q];
@@ -412,11 +420,10 @@ std::vector<parallel::BridgeRecord> initial_liquid(Particles& p, const Domain& d
   if (spec.profile == LiquidSpec::Profile::Uniform) {
     // The void of the region the grains occupy: their extent along bounded axes, the domain's
     // along periodic ones (a box with room above the grains does not dilute the content).
-    double solid = 0, surface = 0;
+    double solid = 0;
     double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
     for (std::size_t k = 0; k < n; ++k) {
       solid += 4.0 / 3.0 * std::numbers::pi * std::pow(p.radius[k], 3);
-      surface += p.radius[k] * p.radius[k];
       const double c[3] = {p.x[k], p.y[k], p.z[k]};
       for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], c[a] - p.radius[k]), hi[a] = std::max(hi[a], c[a] + p.radius[k]);
     }
@@ -428,7 +435,6 @@ std::vector<parallel::BridgeRecord> initial_liquid(Particles& p, const Domain& d
     const double total = spec.content * voids;
     double wet_surface = 0;
     for (std::size_t k = 0; k < n; ++k) wet_surface += dry[k] ? 0.0 : p.radius[k] * p.radius[k];
-    (void)surface;
     for (std::size_t k = 0; k < n; ++k) p.film[k] = dry[k] ? 0.0 : total * p.radius[k] * p.radius[k] / wet_surface;
   } else {
     for (std::size_t k = 0; k < n; ++k) {

@@ -39,6 +39,11 @@ void ContactSet::resize(std::size_t m) {
 }
 
 void WallContactSet::clear() { resize(0); }
+void WallContactSet::copy_within(std::size_t from, std::size_t to) {
+  wall[to] = wall[from];
+  particle[to] = particle[from];
+  for (auto* v : {&gap, &inv_an, &inv_at, &rx, &ry, &rz}) (*v)[to] = (*v)[from];
+}
 void WallContactSet::resize(std::size_t m) {
   wall.resize(m);
   particle.resize(m);

@@ -230,6 +230,13 @@ void GhostLayer::reduce_and_refresh(Particles& p) {
   count((nghost + outgoing_.size()) * sizeof(Velocity), messages);
 }
 
+void GhostLayer::value_counts(std::size_t width) {
+  const int P = comm_.size();
+  ghost_values_.resize(P);
+  send_values_.resize(P);
+  for (int r = 0; r < P; ++r) ghost_values_[r] = ghost_count_[r] * width, send_values_[r] = send_counts_[r] * width;
+}
+
 void GhostLayer::sum_over_copies(const Particles& p, std::vector<double>& values, std::size_t width) {
   combine_over_copies(p, values, width, false);
 }
@@ -243,10 +250,11 @@ void GhostLayer::combine_over_copies(const Particles& p, std::vector<double>& va
   const int P = comm_.size();
   if (P == 1) return;
   const std::size_t nghost = p.size() - p.owned;
-  std::vector<double> out(values.begin() + std::ptrdiff_t(p.owned * width), values.end()), in;
-  std::vector<std::size_t> ghost_values(P), send_values(P);
-  for (int r = 0; r < P; ++r) ghost_values[r] = ghost_count_[r] * width, send_values[r] = send_counts_[r] * width;
-  comm_.exchange_flat(out, ghost_values, in, send_values);
+  std::vector<double>& out = values_out_;
+  std::vector<double>& in = values_in_;
+  out.assign(values.begin() + std::ptrdiff_t(p.owned * width), values.end());
+  value_counts(width);
+  comm_.exchange_flat(out, ghost_values_, in, send_values_);
   std::size_t at = 0;
   for (int r = 0; r < P; ++r)
     for (std::uint32_t k : send_[r])
@@ -261,13 +269,14 @@ void GhostLayer::combine_over_copies(const Particles& p, std::vector<double>& va
 void GhostLayer::refresh(const Particles& p, std::vector<double>& values, std::size_t width) {
   const int P = comm_.size();
   if (P == 1) return;
-  std::vector<double> out, in;
-  std::vector<std::size_t> ghost_values(P), send_values(P);
-  for (int r = 0; r < P; ++r) ghost_values[r] = ghost_count_[r] * width, send_values[r] = send_counts_[r] * width;
+  std::vector<double>& out = values_out_;
+  std::vector<double>& in = values_in_;
+  out.clear();
+  value_counts(width);
   for (int r = 0; r < P; ++r)
     for (std::uint32_t k : send_[r])
       for (std::size_t c = 0; c < width; ++c) out.push_back(values[k * width + c]);
-  comm_.exchange_flat(out, send_values, in, ghost_values);
+  comm_.exchange_flat(out, send_values_, in, ghost_values_);
   std::copy(in.begin(), in.end(), values.begin() + std::ptrdiff_t(p.owned * width));
   int messages = 0;
   for (int r = 0; r < P; ++r) messages += (send_counts_[r] > 0) + (ghost_count_[r] > 0);

@@ -116,7 +116,9 @@ TEST(Drop, InelasticImpactStopsAtContact) {
     const auto& st = sim.state();
     worst = std::max(worst, st.max_overlap);
     if (impact < 0 && st.wall_contacts.size() == 1 && st.wall_contacts.rz[0] > 0) impact = k;
-    if (impact >= 0 && k > impact) EXPECT_LT(std::abs(st.particles.vz[0]), 1e-12) << "step " << k;
+    if (impact >= 0 && k > impact) {
+      EXPECT_LT(std::abs(st.particles.vz[0]), 1e-12) << "step " << k;
+    }
   }
   // free fall from 2.2 above contact takes sqrt(2 h / g) = 0.67 s
   EXPECT_NEAR(impact * 0.001, std::sqrt(2 * 2.2 / 9.81), 0.002);

@@ -48,7 +48,9 @@ class BridgeUpdate : public Stage {
   std::shared_ptr<const liquid::BridgeLaw> law_;
   scene::LiquidSpec spec_;
   Domain domain_;
-  std::vector<double> per_grain_, film_change_, slowdown_;
+  // scratch reused every step (no allocation in the time-step loop once sizes have settled)
+  std::vector<double> per_grain_, film_change_, slowdown_, normals_, total_weight_, weight_i_, weight_j_;
+  std::vector<char> gone_;
   BridgeSet saved_bridges_;
   std::vector<double> saved_film_;
 };

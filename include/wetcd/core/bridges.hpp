@@ -22,6 +22,12 @@ struct BridgeSet {
     j.resize(m);
     for (auto* v : {&volume, &gap, &force, &pressure}) v->resize(m);
   }
+  // Copies every field of bridge `from` onto index `to` (compaction).
+  void copy_within(std::size_t from, std::size_t to) {
+    i[to] = i[from];
+    j[to] = j[from];
+    for (auto* v : {&volume, &gap, &force, &pressure}) (*v)[to] = (*v)[from];
+  }
 };
 
 }  // namespace wetcd

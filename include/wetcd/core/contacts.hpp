@@ -34,6 +34,8 @@ struct WallContactSet {
   std::size_t size() const { return particle.size(); }
   void clear();
   void resize(std::size_t m);
+  // Copies every field of entry `from` onto index `to` (compaction).
+  void copy_within(std::size_t from, std::size_t to);
 };
 
 }  // namespace wetcd

@@ -32,7 +32,6 @@ class BridgeLaw {
   double pressure_slope(double volume, double gap, double radius) const;
   // The largest volume a bridge may hold (V_max R^3).
   double max_volume(double radius) const { return spec_.max_bridge_volume * radius * radius * radius; }
-  bool has_table() const { return table_ != nullptr; }
   // The largest volume the table covers for this radius.
   double table_volume_limit(double radius) const { return table_->axes().volume.back() * radius * radius * radius; }
 

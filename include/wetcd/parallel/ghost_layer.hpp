@@ -69,6 +69,9 @@ class GhostLayer {
   std::uint64_t bytes_sent_ = 0, messages_sent_ = 0, migrated_ = 0;
   void count(std::size_t bytes_per_rank_total, int messages);
   void combine_over_copies(const Particles& p, std::vector<double>& values, std::size_t width, bool minimum);
+  void value_counts(std::size_t width);  // ghost_values_, send_values_ for `width` numbers per grain
+  std::vector<double> values_out_, values_in_;  // reused by the per-grain exchanges
+  std::vector<std::size_t> ghost_values_, send_values_;
 };
 
 }  // namespace wetcd::parallel
