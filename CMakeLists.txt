@@ -32,7 +32,7 @@ target_include_directories(wetcd_lib PUBLIC include ${METIS_INCLUDE_DIR})
 target_compile_definitions(wetcd_lib PUBLIC WETCD_VERSION="${PROJECT_VERSION}"
                            WETCD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(wetcd_lib PUBLIC MPI::MPI_CXX PkgConfig::PETSC PkgConfig::HDF5MPI
-                      PkgConfig::EIGEN3 yaml-cpp ${METIS_LIBRARY})
+                      PkgConfig::EIGEN3 yaml-cpp ${METIS_LIBRARY} CGAL::CGAL)
 
 add_executable(wetcd src/app/main.cpp)
 target_link_libraries(wetcd PRIVATE wetcd_lib)

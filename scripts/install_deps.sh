@@ -2,7 +2,7 @@
 # Installs the Debian packages wetcd builds with, if any is missing (run as root, or with sudo).
 set -euo pipefail
 packages=(build-essential cmake ninja-build pkg-config git
-          petsc-dev libopenmpi-dev openmpi-bin libcgal-dev libhdf5-openmpi-dev libmetis-dev
+          petsc-dev libopenmpi-dev openmpi-bin libcgal-dev libgmp-dev libmpfr-dev libhdf5-openmpi-dev libmetis-dev
           libeigen3-dev libyaml-cpp-dev libgtest-dev python3-venv
           slurm-wlm munge)
 missing=()

@@ -1,4 +1,4 @@
-"""Command line: python -m wetcd_post {series,snapshot,report,liquid,diffusion} ..."""
+"""Command line: python -m wetcd_post {series,snapshot,report,liquid,diffusion,imbibition} ..."""
 from __future__ import annotations
 
 import argparse
@@ -25,6 +25,8 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--axis", choices=("x", "y", "z"), default="y")
     from .liquid import add_commands
     add_commands(sub)
+    from .pores import add_commands as add_pore_commands
+    add_pore_commands(sub)
     return ap
 
 
@@ -32,6 +34,9 @@ def _run(args) -> int:
     if args.command in ("liquid", "diffusion"):
         from .liquid import run_command
         return run_command(args)
+    if args.command == "imbibition":
+        from .pores import run_command as run_pore_command
+        return run_pore_command(args)
     from .plots import plot_series, plot_snapshot
     from .series import series_path
     from .snapshot import list_snapshots

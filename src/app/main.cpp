@@ -7,6 +7,9 @@
 
 #include <mpi.h>
 
+#include <filesystem>
+
+#include "wetcd/app/permeability.hpp"
 #include "wetcd/app/petsc_session.hpp"
 #include "wetcd/app/simulation.hpp"
 #include "wetcd/core/errors.hpp"
@@ -22,6 +25,8 @@ const char* const kUsage =
     "  wetcd check SCENE.yaml [--set KEY=VALUE]...   validate and print the resolved scene\n"
     "  wetcd docs                                     print the reference of every scene key (docs/SCENES.md)\n"
     "  wetcd bridge-table OUT.h5 [options]            tabulate Young-Laplace bridges (--help for options)\n"
+    "  wetcd permeability SCENE.yaml --output OUT.h5 [--set KEY=VALUE]... [PETSc options]\n"
+    "                                                 Darcy permeability of a pressure scene's pore network\n"
     "  wetcd --version | --help\n"
     "Options with a single dash (-log_view, -ksp_type cg) go to PETSc.\n";
 
@@ -35,7 +40,7 @@ CommandLine parse(int argc, char** argv) {
   if (argc < 2) throw wetcd::InputError(std::string("missing command\n") + kUsage);
   cl.command = argv[1];
   int k = 2;
-  if (cl.command == "run" || cl.command == "check") {
+  if (cl.command == "run" || cl.command == "check" || cl.command == "permeability") {
     if (k >= argc || argv[k][0] == '-') throw wetcd::InputError(cl.command + ": missing SCENE.yaml\n" + kUsage);
     cl.scene = argv[k++];
   }
@@ -49,13 +54,13 @@ CommandLine parse(int argc, char** argv) {
     if (a == "--set") {
       cl.overrides.push_back(value("--set"));
       in_petsc = false;
-    } else if (a == "--output" && cl.command == "run") {
+    } else if (a == "--output" && (cl.command == "run" || cl.command == "permeability")) {
       cl.output = value("--output");
       in_petsc = false;
     } else if (a == "--restart" && cl.command == "run") {
       cl.restart = value("--restart");
       in_petsc = false;
-    } else if (a.size() > 1 && a[0] == '-' && a[1] != '-' && cl.command == "run") {
+    } else if (a.size() > 1 && a[0] == '-' && a[1] != '-' && (cl.command == "run" || cl.command == "permeability")) {
       cl.petsc.push_back(a);
       in_petsc = true;
     } else if (in_petsc && a[0] != '-') {
@@ -65,6 +70,25 @@ CommandLine parse(int argc, char** argv) {
     }
   }
   return cl;
+}
+
+int permeability(const wetcd::Simulation& sim, const std::string& out, int rank) {
+  const auto& model = *sim.imbibition();
+  const auto& net = model.network();
+  const auto& L = sim.scene().liquid;
+  const auto& d = sim.state().domain;
+  const double area = d.length(0) * d.length(1);
+  const auto r = wetcd::measure_permeability(net, model.conductance(), L.entry_depth, L.viscosity, area,
+                                             L.pressure_tolerance, MPI_COMM_WORLD);
+  if (!std::filesystem::path(out).parent_path().empty())
+    std::filesystem::create_directories(std::filesystem::path(out).parent_path());
+  wetcd::write_permeability_file(out, net, model.conductance(), r, MPI_COMM_WORLD);
+  if (rank == 0)
+    std::printf("wetcd: permeability k = %.10g (cells %zu, throats %zu, inflow %.10g, outflow %.10g, L %.6g, "
+                "%d iterations, setup %.3f s, solve %.3f s); written to %s\n",
+                r.permeability, net.cells(), net.faces(), r.inflow, r.outflow, r.length, r.iterations,
+                r.setup_seconds, r.solve_seconds, out.c_str());
+  return wetcd::kDone;
 }
 
 }  // namespace
@@ -91,7 +115,10 @@ int main(int argc, char** argv) {
       std::cout << wetcd::scene::emit_resolved(scene);
       return 0;
     }
-    if (cl.command != "run") throw wetcd::InputError("unknown command '" + cl.command + "'\n" + kUsage);
+    if (cl.command != "run" && cl.command != "permeability")
+      throw wetcd::InputError("unknown command '" + cl.command + "'\n" + kUsage);
+    if (cl.command == "permeability" && cl.output.empty())
+      throw wetcd::InputError("permeability: missing --output OUT.h5\n" + std::string(kUsage));
   } catch (const wetcd::InputError& e) {
     std::fprintf(stderr, "wetcd: error: %s\n", e.what());
     return wetcd::kBadInput;
@@ -105,7 +132,15 @@ int main(int argc, char** argv) {
     wetcd::RunOptions options;
     options.output_dir = cl.output;
     options.restart = cl.restart;
-    wetcd::Simulation sim(wetcd::scene::load_scene(cl.scene, cl.overrides), options, MPI_COMM_WORLD);
+    auto scene = wetcd::scene::load_scene(cl.scene, cl.overrides);
+    if (cl.command == "permeability") {
+      if (scene.liquid.model != wetcd::scene::LiquidSpec::Model::Pressure)
+        throw wetcd::InputError(cl.scene + ": key 'liquid.model': permeability needs a pressure scene (liquid.model: pressure)");
+      options.output_dir = std::filesystem::path(cl.output).parent_path().string();
+      wetcd::Simulation sim(std::move(scene), options, MPI_COMM_WORLD);
+      return permeability(sim, cl.output, rank);
+    }
+    wetcd::Simulation sim(std::move(scene), options, MPI_COMM_WORLD);
     code = sim.run();
     if (rank == 0 && code == wetcd::kDone)
       std::printf("wetcd: done, %llu steps, output in %s\n",

@@ -11,6 +11,8 @@
 #include <numeric>
 
 #include "wetcd/app/pendular_stages.hpp"
+#include "wetcd/app/pressure_stages.hpp"
+#include "wetcd/pores/triangulation.hpp"
 #include "wetcd/core/errors.hpp"
 #include "wetcd/io/profile_json.hpp"
 #include "wetcd/io/series_writer.hpp"
@@ -118,6 +120,10 @@ Simulation::Simulation(scene::Scene scene, RunOptions options, MPI_Comm comm)
     }
   }
   if (!options_.restart.empty()) glue_to_walls();
+  if (pressure_model()) {
+    build_pore_liquid();
+    if (!options_.restart.empty()) restore_pore_liquid(io::read_state_file(options_.restart, comm_));
+  }
   double grain_mass = 0;
   for (std::size_t k = 0; k < state_.particles.size(); ++k)
     grain_mass += scene_.density * 4.0 / 3.0 * std::numbers::pi * std::pow(state_.particles.radius[k], 3);
@@ -145,6 +151,89 @@ Simulation::Simulation(scene::Scene scene, RunOptions options, MPI_Comm comm)
   step_start_ = std::make_shared<StepStart>();
   add_dry_stages(pipeline_, scene_, state_, ctx_, step_start_, rmax, bin_edge - 2 * rmax);
   if (pendular()) add_pendular_stages(pipeline_, scene_, ctx_, law_, state_.domain);
+  if (pressure_model()) pipeline_.add(std::make_unique<PoreLiquidUpdate>(imbibition_));
+}
+
+void Simulation::build_pore_liquid() {
+  // Every rank holds the whole packing here (before distribute()), and the grains never move:
+  // the network is built once, the same on every rank.
+  const std::string& f = scene_.file;
+  if (!scene_.fixed)
+    throw InputError(f + ": key 'particles.fixed': liquid.model: pressure needs fixed grains in this version "
+                         "(moving grains need retriangulation, not built yet)");
+  if (state_.domain.periodic[2])
+    throw InputError(f + ": key 'domain.periodic': liquid.model: pressure needs z non-periodic (the reservoir "
+                         "is connected on a z side)");
+  const scene::LiquidSpec& L = scene_.liquid;
+  for (int a = 0; a < 2; ++a)
+    if (L.liquid_density > 0 && state_.domain.periodic[a] && std::abs(scene_.gravity[a]) > 0)
+      throw InputError(f + ": key 'gravity': with liquid.density > 0 gravity must be perpendicular to the periodic "
+                           "axes (the hydrostatic pressure would not be periodic)");
+  const Particles& p = state_.particles;
+  double rmax = 0;
+  for (double r : p.radius) rmax = std::max(rmax, r);
+  pores::TriangulationInput in;
+  in.x = p.x, in.y = p.y, in.z = p.z, in.radius = p.radius;
+  in.domain = state_.domain;
+  for (const Wall& w : state_.walls) {
+    int axes = 0;
+    for (int a = 0; a < 3; ++a) axes += std::abs(w.normal[a]) > 1e-12;
+    if (axes != 1)
+      throw InputError(f + ": key 'walls': liquid.model: pressure needs walls normal to x, y or z (wall '" + w.name + "')");
+    in.walls.push_back({w.point, w.normal});
+  }
+  in.image_shell = 8 * rmax;
+  in.front_axis = 2;
+  in.boundary_layer = 0;
+  if (!(L.entry_depth > 0)) {
+    scene_.liquid.entry_depth = rmax;
+    scene_.resolved["liquid"]["entry_depth"] = rmax;
+  }
+  pores::PoreNetwork net;
+  try {
+    net = pores::build_pore_network(in);
+  } catch (const InputError& e) {
+    throw InputError(f + ": key 'particles': pore network: " + e.what());
+  }
+  pore_vertex_id_.resize(net.vertices());
+  for (std::size_t v = 0; v < net.vertices(); ++v) pore_vertex_id_[v] = p.id[net.vertex_grain[v]];
+  pores::ImbibitionParameters par;
+  par.surface_tension = L.surface_tension;
+  par.contact_angle = L.contact_angle;
+  par.viscosity = L.viscosity;
+  par.liquid_density = L.liquid_density;
+  par.gravity = scene_.gravity;
+  par.reservoir_pressure = L.reservoir_pressure;
+  par.entry_top = L.entry_top;
+  par.entry_depth = scene_.liquid.entry_depth;
+  par.drainage_lambda = L.drainage_lambda;
+  par.tolerance = L.pressure_tolerance;
+  imbibition_ = std::make_shared<pores::PressureImbibition>(std::move(net), par, comm_);
+}
+
+void Simulation::restore_pore_liquid(const io::StateRecord& r) {
+  const std::string& f = options_.restart;
+  if (!r.has_pores) throw InputError(f + ": checkpoint without a pore network (/pores)");
+  // Every rank read all rows (the network is replicated).
+  std::vector<std::uint32_t> state = r.pore_cell_state, cell_vertex = r.pore_cell_vertex;
+  std::vector<std::uint64_t> vertex_grain = r.pore_vertex_grain;
+  std::vector<double> content = r.pore_cell_content, pressure = r.pore_cell_pressure,
+                      inflow = r.pore_reservoir_inflow;
+  const pores::PoreNetwork& net = imbibition_->network();
+  bool same = state.size() == net.cells() && cell_vertex.size() == 4 * net.cells() && inflow.size() == 1 &&
+              vertex_grain.size() == net.vertices();
+  for (std::size_t v = 0; same && v < net.vertices(); ++v) same = vertex_grain[v] == pore_vertex_id_[v];
+  for (std::size_t c = 0; same && c < net.cells(); ++c)
+    for (int k = 0; k < 4; ++k) same = same && cell_vertex[4 * c + k] == net.cell_vertex[c][k];
+  if (!same)
+    throw InputError(f + ": the checkpoint's pore network (" + std::to_string(state.size()) +
+                     " cells) is not the one the scene's grains give (" + std::to_string(net.cells()) + " cells)");
+  std::vector<pores::PoreState> st(state.size());
+  for (std::size_t c = 0; c < st.size(); ++c) {
+    if (state[c] > 3) throw InputError(f + ": /pores/cell_state holds " + std::to_string(state[c]) + " (0 to 3)");
+    st[c] = pores::PoreState(state[c]);
+  }
+  imbibition_->restore(st, content, pressure, inflow[0]);
 }
 
 void Simulation::glue_to_walls() {
@@ -398,6 +487,10 @@ std::vector<std::string> Simulation::series_columns() const {
     for (const char* s : {"liquid_volume", "film_volume", "bridge_volume", "bridges", "ruptures", "bridges_formed",
                           "capillary_force", "film_flow_slowed"})
       c.push_back(s);
+  if (pressure_model())
+    for (const char* s : {"liquid_volume", "reservoir_inflow", "saturated_pores", "front_height", "pressure_iterations",
+                          "pores_filled", "pores_drained", "liquid_substeps"})
+      c.push_back(s);
   return c;
 }
 
@@ -450,6 +543,19 @@ std::vector<double> Simulation::series_row(double wall_seconds) {
     ruptures_reported_ = state_.ruptures;
     formations_reported_ = state_.formations;
     slowed_reported_ = state_.film_flow_limited;
+  }
+  if (pressure_model()) {
+    const pores::ImbibitionReport& rep = imbibition_->report();
+    v.push_back(imbibition_->liquid_volume());
+    v.push_back(imbibition_->reservoir_inflow());
+    v.push_back(double(imbibition_->saturated_pores()));
+    v.push_back(imbibition_->front_height());
+    v.push_back(double(rep.pressure_iterations));
+    v.push_back(double(rep.filled - filled_reported_));
+    v.push_back(double(rep.drained - drained_reported_));
+    v.push_back(double(rep.substeps));
+    filled_reported_ = rep.filled;
+    drained_reported_ = rep.drained;
   }
   return v;
 }
@@ -555,6 +661,10 @@ io::StateRecord Simulation::record(bool from_step_start) const {
     r.wall_contact_wall.push_back(q.wall);
     r.wall_contact_impulse.insert(r.wall_contact_impulse.end(), {q.rx, q.ry, q.rz});
   }
+  if (pressure_model()) {
+    r.has_pores = true;
+    if (rank_ == 0) fill_pore_record(r);
+  }
   if (rank_ == 0) {  // the walls and the partition are the same on every rank; rank 0 writes them
     r.bin_owner.assign(ctx_->decomposition.owners().begin(), ctx_->decomposition.owners().end());
     for (const Wall& wall : b ? b->walls : state_.walls) {
@@ -583,6 +693,47 @@ void Simulation::write_snapshot() {
                    snapshots_.end());
   snapshots_.push_back({file, state_.time(), std::size_t(ctx_->comm.sum(std::uint64_t(r.id.size())))});
   if (rank_ == 0) io::write_xdmf_series((fs::path(options_.output_dir) / "snapshots.xdmf").string(), snapshots_);
+  if (pressure_model()) {
+    pore_snapshots_.erase(std::remove_if(pore_snapshots_.begin(), pore_snapshots_.end(),
+                                         [&](const io::PoreXdmfEntry& e) { return e.h5_file == file; }),
+                          pore_snapshots_.end());
+    pore_snapshots_.push_back({file, state_.time(), imbibition_->network().vertices(), imbibition_->network().cells()});
+    if (rank_ == 0)
+      io::write_pores_xdmf_series((fs::path(options_.output_dir) / "pores.xdmf").string(), pore_snapshots_);
+  }
+}
+
+void Simulation::fill_pore_record(io::StateRecord& r) const {
+  const pores::PoreNetwork& net = imbibition_->network();
+  const std::size_t nv = net.vertices(), nc = net.cells(), nf = net.faces();
+  r.pore_vertex_position.resize(3 * nv);
+  for (std::size_t v = 0; v < nv; ++v)
+    r.pore_vertex_position[3 * v] = net.vx[v], r.pore_vertex_position[3 * v + 1] = net.vy[v],
+    r.pore_vertex_position[3 * v + 2] = net.vz[v];
+  r.pore_vertex_grain = pore_vertex_id_;
+  r.pore_cell_vertex.resize(4 * nc);
+  r.pore_cell_centre.resize(3 * nc);
+  r.pore_cell_state.resize(nc);
+  r.pore_cell_saturation.resize(nc);
+  const auto& st = imbibition_->state();
+  const auto& content = imbibition_->content();
+  for (std::size_t c = 0; c < nc; ++c) {
+    for (int k = 0; k < 4; ++k) r.pore_cell_vertex[4 * c + k] = net.cell_vertex[c][k];
+    r.pore_cell_centre[3 * c] = net.cx[c], r.pore_cell_centre[3 * c + 1] = net.cy[c], r.pore_cell_centre[3 * c + 2] = net.cz[c];
+    r.pore_cell_state[c] = std::uint32_t(st[c]);
+    r.pore_cell_saturation[c] = st[c] == pores::PoreState::Reservoir ? 1.0 : content[c] / net.pore_volume[c];
+  }
+  r.pore_cell_volume = net.pore_volume;
+  r.pore_cell_content = content;
+  r.pore_cell_pressure = imbibition_->pressure();
+  r.pore_face_cells.resize(2 * nf);
+  for (std::size_t f = 0; f < nf; ++f)
+    r.pore_face_cells[2 * f] = std::int32_t(net.face_cell[f][0]), r.pore_face_cells[2 * f + 1] = std::int32_t(net.face_cell[f][1]);
+  r.pore_face_area = net.free_area;
+  r.pore_face_r_eff = net.r_eff;
+  r.pore_face_conductance = imbibition_->conductance();
+  r.pore_face_meniscus_radius = imbibition_->meniscus_radius();
+  r.pore_reservoir_inflow = {imbibition_->reservoir_inflow()};
 }
 
 void Simulation::write_profile() const {
@@ -646,6 +797,7 @@ int Simulation::run() {
     for (const auto& name : names) {
       const io::StateRecord r = io::read_state_file((fs::path(dir) / name).string(), comm_);
       snapshots_.push_back({name, r.time, r.id.size()});
+      if (pressure_model()) pore_snapshots_.push_back({name, r.time, r.pore_vertex_grain.size(), r.pore_cell_state.size()});
     }
   }
   const std::vector<double> first_row = series_row(0.0);

@@ -84,6 +84,29 @@ void write_datasets(Hdf5File& file, const StateRecord& s, bool film_in_file) {
     file.write_1d<double>("/bridges/force", s.bridge_force, bridges);
   }
 
+  if (parallel::Communicator(comm).any(s.has_pores)) {
+    const RowRange vertices = distribute_rows(comm, s.pore_vertex_grain.size());
+    const RowRange cells = distribute_rows(comm, s.pore_cell_state.size());
+    const RowRange faces = distribute_rows(comm, s.pore_face_area.size());
+    const RowRange one = distribute_rows(comm, s.pore_reservoir_inflow.size());
+    file.create_group("/pores");
+    file.write_2d<double>("/pores/vertex_position", s.pore_vertex_position, 3, vertices);
+    file.write_1d<std::uint64_t>("/pores/vertex_grain", s.pore_vertex_grain, vertices);
+    file.write_2d<std::uint32_t>("/pores/cell_vertex", s.pore_cell_vertex, 4, cells);
+    file.write_1d<double>("/pores/cell_volume", s.pore_cell_volume, cells);
+    file.write_1d<std::uint32_t>("/pores/cell_state", s.pore_cell_state, cells);
+    file.write_1d<double>("/pores/cell_saturation", s.pore_cell_saturation, cells);
+    file.write_1d<double>("/pores/cell_content", s.pore_cell_content, cells);
+    file.write_1d<double>("/pores/cell_pressure", s.pore_cell_pressure, cells);
+    file.write_2d<double>("/pores/cell_centre", s.pore_cell_centre, 3, cells);
+    file.write_2d<std::int32_t>("/pores/face_cells", s.pore_face_cells, 2, faces);
+    file.write_1d<double>("/pores/face_area", s.pore_face_area, faces);
+    file.write_1d<double>("/pores/face_r_eff", s.pore_face_r_eff, faces);
+    file.write_1d<double>("/pores/face_conductance", s.pore_face_conductance, faces);
+    file.write_1d<double>("/pores/face_meniscus_radius", s.pore_face_meniscus_radius, faces);
+    file.write_1d<double>("/pores/reservoir_inflow", s.pore_reservoir_inflow, one);
+  }
+
   const RowRange wall_contacts = distribute_rows(comm, s.wall_contact_particle.size());
   file.create_group("/wall_contacts");
   file.write_1d<std::uint64_t>("/wall_contacts/particle", s.wall_contact_particle, wall_contacts);
@@ -215,6 +238,19 @@ StateRecord read_open_file(const Hdf5File& file, std::string& label) {
     s.bridge_volume = reader.table<double>("/bridges/volume", 0, b);
     s.bridge_pressure = reader.table<double>("/bridges/pressure", 0, b);
     s.bridge_force = reader.table<double>("/bridges/force", 0, b);
+  }
+
+  if (file.exists("/pores/cell_state")) {
+    // The restart rebuilds the network from the grains; only the liquid state is read back.
+    std::uint64_t c = 0, one = 0;
+    s.has_pores = true;
+    s.pore_cell_state = reader.table<std::uint32_t>("/pores/cell_state", 0, std::nullopt, &c);
+    s.pore_cell_content = reader.table<double>("/pores/cell_content", 0, c);
+    s.pore_cell_pressure = reader.table<double>("/pores/cell_pressure", 0, c);
+    s.pore_cell_vertex = reader.table<std::uint32_t>("/pores/cell_vertex", 4, c);
+    s.pore_vertex_grain = reader.table<std::uint64_t>("/pores/vertex_grain", 0, std::nullopt);
+    s.pore_reservoir_inflow = reader.table<double>("/pores/reservoir_inflow", 0, std::nullopt, &one);
+    if (one != 1) reader.fail("dataset /pores/reservoir_inflow must hold one value");
   }
 
   s.wall_contact_particle =

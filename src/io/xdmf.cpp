@@ -67,7 +67,59 @@ std::string grid(const XdmfEntry& entry) {
   return g;
 }
 
+std::string pores_item(const std::string& file, const char* dataset, std::size_t rows, int columns,
+                       const char* number_type, int precision) {
+  std::string dims = std::to_string(rows);
+  if (columns > 1) dims.append(" ").append(std::to_string(columns));
+  return std::string("<DataItem Dimensions=\"") + dims + "\" NumberType=\"" + number_type + "\" Precision=\"" +
+         std::to_string(precision) + "\" Format=\"HDF\">" + file + ":/pores/" + dataset + "</DataItem>";
+}
+
+std::string pores_grid(const PoreXdmfEntry& e) {
+  const std::string file = xml_escaped(e.h5_file);
+  std::string g;
+  g += "      <Grid Name=\"" + file + "\" GridType=\"Uniform\">\n";
+  g += "        <Time Value=\"" + round_trip(e.time) + "\"/>\n";
+  g += "        <Topology TopologyType=\"Tetrahedron\" NumberOfElements=\"" + std::to_string(e.cells) + "\">\n          " +
+       pores_item(file, "cell_vertex", e.cells, 4, "UInt", 4) + "\n        </Topology>\n";
+  g += "        <Geometry GeometryType=\"XYZ\">\n          " +
+       pores_item(file, "vertex_position", e.vertices, 3, "Float", 8) + "\n        </Geometry>\n";
+  const char* attrs[][3] = {{"pressure", "cell_pressure", "Float"},
+                            {"saturation", "cell_saturation", "Float"},
+                            {"state", "cell_state", "UInt"}};
+  for (const auto& a : attrs)
+    g += std::string("        <Attribute Name=\"") + a[0] + "\" AttributeType=\"Scalar\" Center=\"Cell\">\n          " +
+         pores_item(file, a[1], e.cells, 1, a[2], std::string(a[2]) == "UInt" ? 4 : 8) + "\n        </Attribute>\n";
+  g += "      </Grid>\n";
+  return g;
+}
+
+void write_text_atomically(const std::string& path, const std::string& text) {
+  const std::string temporary = path + ".tmp";
+  {
+    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+    out << text;
+    out.close();
+    if (!out) throw RuntimeFailure("cannot write " + temporary);
+  }
+  std::error_code error;
+  std::filesystem::rename(temporary, path, error);
+  if (error) throw RuntimeFailure("cannot rename " + temporary + " onto " + path + ": " + error.message());
+}
+
 }  // namespace
+
+void write_pores_xdmf_series(const std::string& xdmf_path, const std::vector<PoreXdmfEntry>& entries) {
+  std::string text =
+      "<?xml version=\"1.0\" ?>\n"
+      "<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
+      "<Xdmf Version=\"3.0\" xmlns:xi=\"http://www.w3.org/2001/XInclude\">\n"
+      "  <Domain>\n"
+      "    <Grid Name=\"pores\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+  for (const PoreXdmfEntry& e : entries) text += pores_grid(e);
+  text += "    </Grid>\n  </Domain>\n</Xdmf>\n";
+  write_text_atomically(xdmf_path, text);
+}
 
 void write_xdmf_series(const std::string& xdmf_path, const std::vector<XdmfEntry>& entries) {
   std::string text =

@@ -111,4 +111,10 @@ std::vector<std::vector<char>> Communicator::exchange_bytes(const std::vector<st
   return recv;
 }
 
+void Communicator::all_gather(std::span<const double> local, std::span<double> all, const std::vector<int>& counts,
+                              const std::vector<int>& displacements) const {
+  MPI_Allgatherv(local.data(), int(local.size()), MPI_DOUBLE, all.data(), counts.data(), displacements.data(),
+                 MPI_DOUBLE, comm_);
+}
+
 }  // namespace wetcd::parallel

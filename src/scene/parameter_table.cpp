@@ -85,7 +85,8 @@ std::vector<Parameter> build_table() {
        "Extra depth of the bins (and so of the ghost layer) beyond the interaction range, in units of "
        "the largest radius: the most a grain may move relative to a neighbour in one step."},
       {"liquid.model", VT::Choice, "none", "-", B::None, false,
-       "Liquid model: none (dry) or pendular (liquid bridges and films). funicular and pressure are not available yet.",
+       "Liquid model: none (dry), pendular (liquid bridges and films) or pressure (pressure-driven imbibition of the "
+       "pore network from a reservoir, chapter Sec. 3.4). funicular is not available yet.",
        {"none", "pendular", "funicular", "pressure"}},
       {"liquid.surface_tension", VT::Real, "1", "force/length", B::Positive, false, "Surface tension gamma of the liquid."},
       {"liquid.contact_angle", VT::Real, "0", "degree", B::NonNegative, false,
@@ -123,6 +124,24 @@ std::vector<Parameter> build_table() {
        "the grain's remaining bridges; pressure: in proportion to P_f - P_i with P_f = gamma / R; distance: "
        "inversely to the distance L_i from the rupture point; combined: A (P_f - P_i) / L_i (Mani et al.). "
        "A grain without bridges keeps it in its film.", {"equal", "pressure", "distance", "combined"}},
+      {"liquid.viscosity", VT::Real, "1", "force*time/length^2", B::Positive, false,
+       "Dynamic viscosity eta of the liquid (pressure model): throat conductance g = pi r_eff^4 / (8 eta l), Eq. 12."},
+      {"liquid.density", VT::Real, "0", "mass/length^3", B::NonNegative, false,
+       "Density of the liquid (pressure model): the hydrostatic pressure rho_l g . x enters the fluxes and the "
+       "reservoir; 0 ignores gravity in the liquid."},
+      {"liquid.reservoir_pressure", VT::Real, std::nullopt, "force/length^2", B::None, false,
+       "Liquid pressure P of the reservoir at the entry layer's outer edge (pressure model; required there), "
+       "relative to the gas. The chapter's front uses P R / gamma = -3."},
+      {"liquid.entry_side", VT::Choice, "top", "-", B::None, false,
+       "Side of the packing along z where the reservoir is connected (pressure model).", {"top", "bottom"}},
+      {"liquid.entry_depth", VT::Real, std::nullopt, "length", B::Positive, false,
+       "Pore cells with a grain centre within this distance of the outermost grain centre on the entry side are "
+       "entry cells, saturated at the reservoir pressure (pressure model). Default: the largest grain radius."},
+      {"liquid.drainage_lambda", VT::Real, "0.15", "-", B::Positive, false,
+       "Drainage parameter lambda of criterion d1: a meniscus drains when its height falls below lambda R "
+       "(pressure model; chapter Sec. 3.3.2, best agreement with experiments at 0.15)."},
+      {"liquid.pressure_tolerance", VT::Real, "1e-12", "-", B::Positive, false,
+       "Relative residual at which the pressure solve (KSP, options prefix -pressure_) stops (pressure model)."},
       {"liquid.kappa", VT::Real, "0", "length^5/(force time)", B::NonNegativeOrInfinite, false,
        "Inverse flow resistance of the film between the bridges of a grain: 0 no flow; finite: dV_i/dt = kappa "
        "(mean P - P_i) over each grain's bridges (stepped linearly implicit); .inf: all bridges of a connected "
@@ -225,7 +244,27 @@ std::string scene_keys_markdown() {
         "gave more than a quarter of its volume (finite kappa) |\n"
         "\nSnapshots and checkpoints of pendular scenes hold `/particles/film_volume` and `/bridges/ids` (B x 2, "
         "lower id first), `/bridges/volume`, `/bridges/pressure` (Laplace pressure at the written positions) and "
-        "`/bridges/force` (capillary force at the step's start gap).\n";
+        "`/bridges/force` (capillary force at the step's start gap).\n"
+        "\nPressure scenes (`liquid.model: pressure`, docs/PORES.md) add:\n\n"
+        "| column | unit | meaning |\n|---|---|---|\n"
+        "| `liquid_volume` | length^3 | liquid held by the sample's pores (entry cells excluded); equals "
+        "`reservoir_inflow` to round-off |\n"
+        "| `reservoir_inflow` | length^3 | cumulative volume that entered from the reservoir (negative: left) |\n"
+        "| `saturated_pores` | - | pore cells full or being filled (entry cells excluded) |\n"
+        "| `front_height` | length | mean z of the centres of the liquid cells that border an empty one |\n"
+        "| `pressure_iterations` | - | KSP iterations of the last step's pressure solves |\n"
+        "| `pores_filled`, `pores_drained` | - | pores imbibed (i3, i4), and full pores whose menisci drained "
+        "(d1) so that they are filling again, since the previous row |\n"
+        "| `liquid_substeps` | - | substeps of the last step (a substep in which a front or filling cell would "
+        "change its content by more than a quarter of its pore volume is halved) |\n"
+        "\nSnapshots and checkpoints of pressure scenes hold `/pores` (the network is the same on every rank): "
+        "`vertex_position` (V x 3, periodic images and wall feet included), `vertex_grain` (grain id), "
+        "`cell_vertex` (C x 4), `cell_volume` (free pore volume), `cell_state` (0 empty, 1 filling, 2 saturated, "
+        "3 entry), `cell_saturation` (content / pore volume), `cell_content`, `cell_pressure`, `cell_centre` "
+        "(C x 3), `face_cells` (F x 2, -1 outside), `face_area` (free throat area), `face_r_eff`, "
+        "`face_conductance`, `face_meniscus_radius` (0 where no meniscus) and `reservoir_inflow`. "
+        "`pores.xdmf` beside the snapshots shows the cells in ParaView (threshold `state` >= 1 for the liquid "
+        "body, colour by `pressure`).\n";
   return md.str();
 }
 

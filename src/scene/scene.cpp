@@ -424,10 +424,12 @@ Scene build(const Context& ctx, YAML::Node root, const std::string& scene_dir) {
   s.skin = root["parallel"]["skin"].as<double>();
   auto lq = root["liquid"];
   s.liquid_model = lq["model"].as<std::string>();
-  if (s.liquid_model != "none" && s.liquid_model != "pendular")
-    ctx.fail("liquid.model", "model '" + s.liquid_model + "' is not available in this version (only 'none' and 'pendular')");
+  if (s.liquid_model == "funicular")
+    ctx.fail("liquid.model", "model 'funicular' is not available in this version (none, pendular, pressure)");
   LiquidSpec& L = s.liquid;
-  L.model = s.liquid_model == "pendular" ? LiquidSpec::Model::Pendular : LiquidSpec::Model::None;
+  L.model = s.liquid_model == "pendular"   ? LiquidSpec::Model::Pendular
+            : s.liquid_model == "pressure" ? LiquidSpec::Model::Pressure
+                                           : LiquidSpec::Model::None;
   L.surface_tension = lq["surface_tension"].as<double>();
   const double theta_deg = lq["contact_angle"].as<double>();
   if (!(theta_deg < 90)) ctx.fail("liquid.contact_angle", "expected a value in [0, 90) degrees, got " + std::to_string(theta_deg));
@@ -458,6 +460,20 @@ Scene build(const Context& ctx, YAML::Node root, const std::string& scene_dir) {
                      : rule == "distance" ? LiquidSpec::Redistribution::Distance
                                           : LiquidSpec::Redistribution::Combined;
   L.kappa = lq["kappa"].as<double>();
+  L.viscosity = lq["viscosity"].as<double>();
+  L.liquid_density = lq["density"].as<double>();
+  L.entry_top = lq["entry_side"].as<std::string>() == "top";
+  L.drainage_lambda = lq["drainage_lambda"].as<double>();
+  L.pressure_tolerance = lq["pressure_tolerance"].as<double>();
+  if (!(L.pressure_tolerance < 1)) ctx.fail("liquid.pressure_tolerance", "expected a value in (0, 1)");
+  if (L.model == LiquidSpec::Model::Pressure) {
+    if (!lq["reservoir_pressure"]) ctx.fail("liquid.reservoir_pressure", "required by liquid.model: pressure");
+    L.reservoir_pressure = lq["reservoir_pressure"].as<double>();
+    if (!(L.reservoir_pressure < 0))
+      ctx.fail("liquid.reservoir_pressure", "expected a negative pressure (a wetting liquid under suction, "
+                                            "concave menisci), got " + std::to_string(L.reservoir_pressure));
+    if (lq["entry_depth"]) L.entry_depth = lq["entry_depth"].as<double>();  // else: the largest radius, at set-up
+  }
 
   s.resolved = root;
   s.physics_hash = physics_fingerprint(root);

@@ -176,6 +176,21 @@ def _pendular(keys: dict):
     return mutate
 
 
+def _pressure(keys: dict, fixed=True):
+    """Mutation that makes the scene a pressure (imbibition) scene with the given liquid keys."""
+
+    def mutate(scene, _tmp):
+        scene["particles"]["fixed"] = fixed
+        scene["liquid"] = {"model": "pressure", "reservoir_pressure": -3.0, **keys}
+
+    return mutate
+
+
+def _pressure_without_reservoir(scene, _tmp):
+    scene["particles"]["fixed"] = True
+    scene["liquid"] = {"model": "pressure"}
+
+
 CASES = [
     # unknown keys
     Case("unknown_key_top_level", _set("colour", "red"), expect=["'colour'", "unknown key"]),
@@ -269,6 +284,15 @@ CASES = [
          expect=["'liquid.bridge_table'", "no_such_table.h5"]),
     Case("liquid_gaussian_width_zero", _pendular({"profile": "gaussian", "gaussian_width": 0}),
          expect=["'liquid.gaussian_width'"]),
+    # the pressure (imbibition) model
+    Case("pressure_reservoir_missing", _pressure_without_reservoir, expect=["'liquid.reservoir_pressure'", "required"]),
+    Case("pressure_reservoir_positive", _pressure({"reservoir_pressure": 1.0}),
+         expect=["'liquid.reservoir_pressure'", "negative"]),
+    Case("pressure_grains_not_fixed", _pressure({}, fixed=False), expect=["'particles.fixed'"]),
+    Case("pressure_viscosity_zero", _pressure({"viscosity": 0}), expect=["'liquid.viscosity'"]),
+    Case("pressure_entry_side_unknown", _pressure({"entry_side": "left"}), expect=["'liquid.entry_side'", "top"]),
+    Case("pressure_tolerance_one", _pressure({"pressure_tolerance": 1}), expect=["'liquid.pressure_tolerance'"]),
+    Case("pressure_too_few_grains", _pressure({}), expect=["'particles'", "pore network"]),
     # command line
     Case("set_without_equals", args=["--set", "solver.tolerance"], names_scene=False,
          expect=["--set", "solver.tolerance", "KEY=VALUE"]),

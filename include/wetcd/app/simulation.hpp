@@ -16,6 +16,7 @@
 #include "wetcd/io/xdmf.hpp"
 #include "wetcd/liquid/bridge_law.hpp"
 #include "wetcd/parallel/context.hpp"
+#include "wetcd/pores/imbibition.hpp"
 #include "wetcd/scene/scene.hpp"
 
 namespace wetcd {
@@ -44,6 +45,7 @@ class Simulation {
   const SimulationState& state() const { return state_; }
   const parallel::Context& parallel_context() const { return *ctx_; }
   const scene::Scene& scene() const { return scene_; }
+  const pores::PressureImbibition* imbibition() const { return imbibition_.get(); }  // pressure scenes
   const std::string& output_dir() const { return options_.output_dir; }
   // Collective: this rank's rows of the file, in global id order across ranks.
   io::StateRecord record(bool from_step_start = false) const;
@@ -82,6 +84,15 @@ class Simulation {
   // counts up to the last series row (this rank)
   std::uint64_t ruptures_reported_ = 0, formations_reported_ = 0, slowed_reported_ = 0;
   bool pendular() const { return scene_.liquid.model == scene::LiquidSpec::Model::Pendular; }
+  bool pressure_model() const { return scene_.liquid.model == scene::LiquidSpec::Model::Pressure; }
+  // Pressure scenes: the pore network of the (fixed, replicated) packing and its liquid.
+  void build_pore_liquid();
+  void restore_pore_liquid(const io::StateRecord& r);
+  void fill_pore_record(io::StateRecord& r) const;  // rank 0's /pores rows
+  std::shared_ptr<pores::PressureImbibition> imbibition_;
+  std::vector<std::uint64_t> pore_vertex_id_;  // grain id of each network vertex
+  std::vector<io::PoreXdmfEntry> pore_snapshots_;
+  std::uint64_t filled_reported_ = 0, drained_reported_ = 0;
   std::shared_ptr<parallel::Context> ctx_;
   std::vector<io::XdmfEntry> snapshots_;
   std::uint64_t first_step_ = 0;  // of this run (restart step or 0)

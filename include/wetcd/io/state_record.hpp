@@ -34,6 +34,21 @@ struct StateRecord {
   std::vector<double> bridge_pressure;    // B, Laplace pressure
   std::vector<double> bridge_force;       // B, capillary attraction at the step's start gap
 
+  // /pores (pressure scenes; the network is replicated, so rank 0 holds all rows, the others none)
+  bool has_pores = false;
+  std::vector<double> pore_vertex_position;       // V*3 (periodic images and wall mirrors included)
+  std::vector<std::uint64_t> pore_vertex_grain;   // V, id of the grain each vertex stands for
+  std::vector<std::uint32_t> pore_cell_vertex;    // C*4, indices into the vertices
+  std::vector<double> pore_cell_volume;           // C, free pore volume
+  std::vector<std::uint32_t> pore_cell_state;     // C, 0 empty, 1 filling, 2 saturated, 3 reservoir
+  std::vector<double> pore_cell_saturation;       // C, liquid content / pore volume
+  std::vector<double> pore_cell_content;          // C, liquid volume held by the cell
+  std::vector<double> pore_cell_pressure;         // C, liquid pressure (0 in empty cells)
+  std::vector<double> pore_cell_centre;           // C*3
+  std::vector<std::int32_t> pore_face_cells;      // F*2, -1 on the outside
+  std::vector<double> pore_face_area, pore_face_r_eff, pore_face_conductance, pore_face_meniscus_radius;  // F
+  std::vector<double> pore_reservoir_inflow;      // 1 value (rank 0)
+
   // /wall_contacts, K rows
   std::vector<std::uint64_t> wall_contact_particle;  // K (particle id)
   std::vector<std::uint32_t> wall_contact_wall;      // K (index into /walls)

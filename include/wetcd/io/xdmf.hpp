@@ -19,4 +19,15 @@ struct XdmfEntry {
 // Throws wetcd::RuntimeFailure when the file cannot be written.
 void write_xdmf_series(const std::string& xdmf_path, const std::vector<XdmfEntry>& entries);
 
+struct PoreXdmfEntry {
+  std::string h5_file;
+  double time = 0;
+  std::size_t vertices = 0, cells = 0;
+};
+
+// The pore network of pressure scenes (pores.xdmf): one Tetrahedron grid per snapshot, geometry
+// /pores/vertex_position, topology /pores/cell_vertex, cell attributes pressure, saturation and
+// state, so that ParaView shows the liquid body (threshold state >= 1) coloured by pressure.
+void write_pores_xdmf_series(const std::string& xdmf_path, const std::vector<PoreXdmfEntry>& entries);
+
 }  // namespace wetcd::io

@@ -31,6 +31,10 @@ class Communicator {
   // Sum over the ranks below this one (0 on rank 0).
   std::uint64_t exclusive_sum(std::uint64_t v) const;
   void barrier() const;
+  // Concatenation in rank order of every rank's `local` (counts[r] values from rank r, at
+  // displacements[r] of `all`); no allocation.
+  void all_gather(std::span<const double> local, std::span<double> all, const std::vector<int>& counts,
+                  const std::vector<int>& displacements) const;
 
   // Rank 0's values to every rank.
   template <class T>

@@ -49,7 +49,7 @@ struct OutputSpec {
 };
 
 struct LiquidSpec {
-  enum class Model { None, Pendular } model = Model::None;
+  enum class Model { None, Pendular, Pressure } model = Model::None;
   double surface_tension = 1;
   double contact_angle = 0;  // radians
   enum class Profile { Uniform, Gaussian } profile = Profile::Uniform;
@@ -61,6 +61,13 @@ struct LiquidSpec {
   double formation_fraction = 1;
   enum class Redistribution { Equal, Pressure, Distance, Combined } redistribution = Redistribution::Combined;
   double kappa = 0;          // may be infinite
+  // pressure model (Sec. 3.4)
+  double viscosity = 1, liquid_density = 0;
+  double reservoir_pressure = 0;
+  bool entry_top = true;
+  double entry_depth = 0;    // length; resolved to the largest radius when not given
+  double drainage_lambda = 0.15;
+  double pressure_tolerance = 1e-12;
 };
 
 struct Scene {

@@ -1,0 +1,132 @@
+#pragma once
+// The pressure-controlled liquid model (chapter Sec. 3.4, 4.3; DESIGN.md Sec. 8) on a fixed pore
+// network. Every pore body (cell) is Empty, Filling, Saturated or a Reservoir (entry) cell.
+//  - Liquid cells (Filling, Saturated, Reservoir) exchange Hagen-Poiseuille fluxes through their
+//    shared throats, q_ab = g_ab (Phi_a - Phi_b) (Eq. 11-12) with the potential Phi = p - rho_l g.x
+//    (hydrostatics).
+//  - Saturated cells are the unknowns of the linear system: interior ones conserve volume (Eq. 9);
+//    front cells (with a meniscus into an Empty neighbour) take the net flux Q_eff (Eq. 10) into
+//    their menisci, linearised by the menisci's capacitance dV/dp, so a step is stable for any dt.
+//    Reservoir cells and Filling cells (at the lowest pressure that gives their throats stable
+//    menisci; they only take liquid) are the Dirichlet values.
+//  - After each (sub)step a front cell's content fixes its menisci (1-D root solve for r_men,
+//    P = -2 gamma / r_men). Where a meniscus becomes unstable (i3: two menisci in one pore touch;
+//    i4: a meniscus touches the opposite grain) the Empty pore is filled: it becomes a Filling cell
+//    holding the menisci's liquid until inflow has filled it. A front cell whose menisci would be
+//    thinner than d1 allows goes back to Filling.
+// Liquid is moved only between cell contents and the reservoir account, so the liquid volume of
+// the sample changes by exactly the reservoir inflow (to round-off).
+//
+// Ranks: the network is replicated on every rank (fixed grains, built once from the whole
+// packing); the linear system is a distributed PETSc matrix whose rows (the unknown pressures)
+// are split into contiguous ranges, and the solved pressures are gathered back to every rank.
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include <mpi.h>
+
+#include "wetcd/core/vec3.hpp"
+#include "wetcd/pores/meniscus.hpp"
+#include "wetcd/pores/pore_network.hpp"
+#include "wetcd/pores/pressure_system.hpp"
+
+namespace wetcd::pores {
+
+enum class PoreState : std::uint8_t { Empty = 0, Filling = 1, Saturated = 2, Reservoir = 3 };
+
+struct ImbibitionParameters {
+  double surface_tension = 1;
+  double contact_angle = 0;  // radians
+  double viscosity = 1;
+  double liquid_density = 0;
+  Vec3 gravity;
+  double reservoir_pressure = -3;  // at the entry layer's outer edge
+  bool entry_top = true;           // reservoir on the high-z side
+  double entry_depth = 1;          // length
+  double drainage_lambda = 0.15;
+  double tolerance = 1e-12;        // relative residual of the pressure solve
+};
+
+struct ImbibitionReport {
+  int substeps = 0;             // of the last step
+  int pressure_iterations = 0;  // summed over the last step's solves
+  std::uint64_t filled = 0, drained = 0;  // this run
+};
+
+class PressureImbibition {
+ public:
+  PressureImbibition(PoreNetwork network, const ImbibitionParameters& params, MPI_Comm comm);
+  ~PressureImbibition();
+
+  // Advances the liquid by dt: instabilities, then one linearly implicit pressure solve.
+  void step(double dt);
+
+  const PoreNetwork& network() const { return net_; }
+  const std::vector<PoreState>& state() const { return state_; }
+  const std::vector<double>& pressure() const { return pressure_; }  // liquid cells; 0 in Empty ones
+  const std::vector<double>& content() const { return content_; }    // liquid volume held by a cell
+  const std::vector<double>& conductance() const { return g_; }      // per face
+  // Meniscus radius of each face between a liquid cell and an Empty one (0 elsewhere).
+  std::vector<double> meniscus_radius() const;
+  double liquid_volume() const;  // in non-reservoir cells
+  double reservoir_inflow() const { return inflow_; }
+  std::uint64_t saturated_pores() const;  // Saturated + Filling (non-reservoir)
+  double front_height() const;            // mean z of the front cells' centres
+  const ImbibitionReport& report() const { return report_; }
+  // Throats whose cell centres (nearly) coincide, given the centroid path length instead.
+  std::uint64_t short_throats() const { return short_throats_; }
+  // Initial state: Reservoir cells at the entry, everything else Empty.
+  void reset();
+  // Restores a saved state (restart); sizes must match the network.
+  void restore(const std::vector<PoreState>& state, const std::vector<double>& content,
+               const std::vector<double>& pressure, double inflow);
+
+ private:
+  // The face of cell c opposite its vertex k, in c's frame, with the gas in c or across the face.
+  Throat cell_throat(std::size_t c, int k, bool gas_in_c) const;
+  double d1_radius(const Throat& t) const;       // smallest r_men that d1 does not drain
+  double sphere_radius(std::uint32_t v) const;   // vertex radius as the menisci see it
+  double flow_length(std::size_t f);  // l_ij with the degenerate-centre fallback
+  std::int64_t neighbour(std::size_t c, int k) const;  // cell across c's face k, or kNoCell
+  double potential_offset(std::size_t c) const;  // rho_l g . x_c
+  double menisci_volume(std::size_t c, double r) const;  // sum over c's faces to Empty cells
+  double lowest_stable_radius(std::size_t c) const;      // the d1 bound of c's menisci
+  bool is_liquid(std::size_t c) const { return state_[c] != PoreState::Empty; }
+  // takes part in this step's flow (a Filling cell shut off by the active set does not)
+  bool flows(std::size_t c) const { return state_[c] != PoreState::Empty && !blocked_[c]; }
+  bool has_meniscus_face(std::size_t c) const;
+  double capacitance(std::size_t c) const;  // dV/dp of a front cell's menisci
+  void solve_pressures(double dt);
+  void select_unknowns();
+  double compute_fluxes(double dt);  // into delta_; largest relative content change
+  void move_fluxes();                // commits delta_
+  void update_fronts();
+  void fire_instabilities();
+  double front_radius(std::size_t c) const;
+  double filling_pressure(std::size_t c, double r_lo) const;  // Dirichlet value of a Filling cell  // r_men of a front / reservoir cell
+
+  PoreNetwork net_;
+  ImbibitionParameters par_;
+  MPI_Comm comm_;
+  std::vector<double> g_, stable_radius_;  // per face: conductance, d1 radius
+  std::vector<PoreState> state_;
+  std::vector<double> pressure_, content_;
+  double inflow_ = 0, phi_reservoir_ = 0, z_edge_ = 0, point_radius_ = 0;
+  ImbibitionReport report_;
+  std::uint64_t short_throats_ = 0;
+  std::unique_ptr<PressureSystem> system_;
+  // scratch of the linear system, reused
+  std::vector<std::int64_t> unknown_index_;
+  std::vector<std::uint32_t> unknown_cell_, to_fill_;
+  std::vector<Coupling> couplings_;
+  std::vector<double> phi_owned_, phi_all_, capacity_, sources_;
+  std::vector<char> blocked_;
+  std::vector<double> delta_;
+  double delta_inflow_ = 0;
+  std::vector<std::int64_t> component_;
+  std::vector<std::uint32_t> queue_;
+  std::vector<int> counts_, displs_;
+};
+
+}  // namespace wetcd::pores

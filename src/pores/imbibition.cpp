@@ -1,0 +1,553 @@
+#include "wetcd/pores/imbibition.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "wetcd/core/errors.hpp"
+#include "wetcd/parallel/communicator.hpp"
+#include "wetcd/pores/meniscus.hpp"
+#include "wetcd/pores/pressure_system.hpp"
+
+namespace wetcd::pores {
+
+namespace {
+constexpr double kHuge = 1e300;
+constexpr double kInfinite = std::numeric_limits<double>::infinity();
+constexpr double kShortThroat = 0.05;        // l_ij below this fraction of the centroid path: degenerate
+constexpr double kMaxContentChange = 0.25;  // per substep, of a cell's pore volume
+// A pore that has just become full goes back to filling only once its content has fallen 2 % of
+// its pore volume below full (without it, round-off-sized losses toggle it every substep).
+constexpr double kRefillMargin = 0.02;
+}  // namespace
+
+PressureImbibition::PressureImbibition(PoreNetwork network, const ImbibitionParameters& params, MPI_Comm comm)
+    : net_(std::move(network)), par_(params), comm_(comm) {
+  const std::size_t nf = net_.faces(), nc = net_.cells();
+  double rmax = 0;
+  for (double r : net_.vradius) rmax = std::max(rmax, r);
+  point_radius_ = 1e-9 * rmax;
+  g_.assign(nf, 0.0);
+  stable_radius_.assign(nf, 0.0);
+  for (std::size_t f = 0; f < nf; ++f) {
+    const std::size_t a = std::size_t(net_.face_cell[f][0]);
+    int k = 0;
+    while (k < 4 && net_.cell_face[a][k] != f) ++k;
+    if (k == 4) throw RuntimeFailure("pore network: face " + std::to_string(f) + " is not among its cell's faces");
+    stable_radius_[f] = d1_radius(cell_throat(a, k, false));
+    if (net_.face_cell[f][1] == kNoCell) continue;
+    if (!(net_.r_eff[f] > 0))
+      throw RuntimeFailure("pore network: throat " + std::to_string(f) + " has no open area (r_eff = " +
+                           std::to_string(net_.r_eff[f]) + "); overlapping grains?");
+    g_[f] = pores::conductance(net_.r_eff[f], par_.viscosity, flow_length(f));
+  }
+  // Hydrostatic reference: the entry layer's outer edge (outermost grain centre on the entry side).
+  double z_edge = par_.entry_top ? -kHuge : kHuge;
+  for (std::size_t v = 0; v < net_.vertices(); ++v) {
+    if (net_.vertex_kind[v] == VertexKind::WallMirror || net_.vertex_kind[v] == VertexKind::WallFoot) continue;
+    z_edge = par_.entry_top ? std::max(z_edge, net_.vz[v]) : std::min(z_edge, net_.vz[v]);
+  }
+  z_edge_ = z_edge;
+  phi_reservoir_ = par_.reservoir_pressure - par_.liquid_density * par_.gravity.z * z_edge;
+  state_.assign(nc, PoreState::Empty);
+  system_ = std::make_unique<PressureSystem>(comm_, "pressure_", par_.tolerance);
+  reset();
+}
+
+double PressureImbibition::flow_length(std::size_t f) {
+  // l_ij between the cell centres (Sec. 3.4). Where both centres were projected onto (nearly) the
+  // same point of the shared face, that distance says nothing about the path: then the path
+  // through the two cells' centroids is used instead (counted in short_throats).
+  double via_centroids = 0;
+  for (int side = 0; side < 2; ++side) {
+    const std::size_t c = std::size_t(net_.face_cell[f][side]);
+    const auto& cv = net_.cell_vertex[c];
+    int k = 0;
+    while (net_.cell_face[c][k] != f) ++k;
+    Vec3 centroid{}, face{};
+    for (int m = 0; m < 4; ++m) {
+      centroid = centroid + 0.25 * net_.vertex(cv[m]);
+      if (m != k) face = face + (1.0 / 3.0) * net_.vertex(cv[m]);
+    }
+    via_centroids += norm(centroid - face);
+  }
+  if (net_.length[f] >= kShortThroat * via_centroids) return net_.length[f];
+  ++short_throats_;
+  return via_centroids;
+}
+
+double PressureImbibition::sphere_radius(std::uint32_t v) const {
+  // A wall foot (radius 0) is the wall's point on the grain's normal: to the menisci a sphere of
+  // negligible radius, so that a meniscus can meet the wall there.
+  return std::max(net_.vradius[v], point_radius_);
+}
+
+Throat PressureImbibition::cell_throat(std::size_t c, int k, bool gas_in_c) const {
+  // The face of cell c opposite its vertex k, in c's frame; the gas is in c or across the face.
+  const auto& cv = net_.cell_vertex[c];
+  Throat t;
+  int j = 0;
+  for (int m = 0; m < 4; ++m)
+    if (m != k) t.p[j] = net_.vertex(cv[m]), t.R[j] = sphere_radius(cv[m]), ++j;
+  const Vec3 towards_c = net_.vertex(cv[k]) - (1.0 / 3.0) * (t.p[0] + t.p[1] + t.p[2]);
+  t.normal_into_gas = gas_in_c ? towards_c : -towards_c;
+  return t;
+}
+
+double PressureImbibition::d1_radius(const Throat& t) const {
+  // The smallest r_men whose meniscus is not drained by d1 (axis height H >= lambda R): H grows
+  // with r from -r_entry at the entry radius towards about R for flat menisci. Bisection.
+  const double theta = par_.contact_angle, lambda = par_.drainage_lambda;
+  const double r_entry = entry_radius(t, theta);
+  if (!std::isfinite(r_entry)) return kInfinite;
+  auto drains = [&](double r) { return drainage_d1_thin_meniscus(t, place_meniscus(t, r, theta), lambda).fires; };
+  double lo = r_entry, hi = 2 * r_entry;
+  while (drains(hi)) {
+    lo = hi, hi *= 2;
+    if (hi > 1e6 * r_entry) return kInfinite;  // no meniscus in this throat is thick enough
+  }
+  for (int it = 0; it < 200 && hi - lo > 1e-14 * hi; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (drains(mid) ? lo : hi) = mid;
+  }
+  return hi;
+}
+
+PressureImbibition::~PressureImbibition() = default;
+
+void PressureImbibition::reset() {
+  const std::size_t nc = net_.cells();
+  state_.assign(nc, PoreState::Empty);
+  blocked_.assign(nc, 0);
+  pressure_.assign(nc, 0.0);
+  content_.assign(nc, 0.0);
+  inflow_ = 0;
+  for (std::size_t c = 0; c < nc; ++c) {
+    bool entry = false;
+    for (std::uint32_t v : net_.cell_vertex[c]) {
+      if (net_.vertex_kind[v] == VertexKind::WallMirror || net_.vertex_kind[v] == VertexKind::WallFoot) continue;
+      const double depth = par_.entry_top ? z_edge_ - net_.vz[v] : net_.vz[v] - z_edge_;
+      if (depth <= par_.entry_depth) entry = true;
+    }
+    if (entry) {
+      state_[c] = PoreState::Reservoir;
+      pressure_[c] = phi_reservoir_ + potential_offset(c);
+    }
+  }
+}
+
+double PressureImbibition::potential_offset(std::size_t c) const {
+  const Vec3 x = net_.centre(c);
+  return par_.liquid_density * dot(par_.gravity, x);
+}
+
+bool PressureImbibition::has_meniscus_face(std::size_t c) const {
+  for (std::uint32_t f : net_.cell_face[c]) {
+    const auto fc = net_.face_cell[f];
+    const std::int64_t other = fc[0] == std::int64_t(c) ? fc[1] : fc[0];
+    if (other != kNoCell && state_[std::size_t(other)] == PoreState::Empty) return true;
+  }
+  return false;
+}
+
+std::int64_t PressureImbibition::neighbour(std::size_t c, int k) const {
+  const auto fc = net_.face_cell[net_.cell_face[c][k]];
+  return fc[0] == std::int64_t(c) ? fc[1] : fc[0];
+}
+
+double PressureImbibition::menisci_volume(std::size_t c, double r) const {
+  // Liquid of c's menisci on the far side of its throats to Empty cells (V_cyl, Eq. 7 without
+  // bridges: the pressure model has none).
+  double v = 0;
+  for (int k = 0; k < 4; ++k) {
+    const std::int64_t o = neighbour(c, k);
+    if (o == kNoCell || state_[std::size_t(o)] != PoreState::Empty) continue;
+    if (!std::isfinite(stable_radius_[net_.cell_face[c][k]])) continue;  // no meniscus: imbibes at once
+    const Meniscus m = place_meniscus(cell_throat(c, k, false), r, par_.contact_angle);
+    if (!m.exists) return std::numeric_limits<double>::quiet_NaN();
+    v += m.volume;
+  }
+  return v;
+}
+
+double PressureImbibition::lowest_stable_radius(std::size_t c) const {
+  // The smallest r_men at which no meniscus of c is drained by d1. A cell without menisci: the
+  // same bound over all its throats (the pressure it fills at; no meniscus forms).
+  double r_menisci = 0, r_any = 0;
+  for (int k = 0; k < 4; ++k) {
+    const double r = stable_radius_[net_.cell_face[c][k]];
+    if (!std::isfinite(r)) continue;  // a throat too wide for any meniscus sets no bound
+    r_any = std::max(r_any, r);
+    const std::int64_t o = neighbour(c, k);
+    if (o != kNoCell && state_[std::size_t(o)] == PoreState::Empty) r_menisci = std::max(r_menisci, r);
+  }
+  return r_menisci > 0 ? r_menisci : (r_any > 0 ? r_any : kInfinite);
+}
+
+double PressureImbibition::filling_pressure(std::size_t c, double r_lo) const {
+  // The lowest pressure at which its menisci would be stable (Sec. 3.4), but never a higher
+  // potential than a liquid neighbour's: a pore being filled takes liquid, it does not give any.
+  double phi = laplace_pressure(par_.surface_tension, r_lo) - potential_offset(c);
+  for (int k = 0; k < 4; ++k) {
+    const std::int64_t o = neighbour(c, k);
+    if (o == kNoCell || std::size_t(o) == c || !is_liquid(std::size_t(o))) continue;
+    if (state_[std::size_t(o)] == PoreState::Filling) continue;
+    phi = std::min(phi, pressure_[std::size_t(o)] - potential_offset(std::size_t(o)));
+  }
+  return phi + potential_offset(c);
+}
+
+double PressureImbibition::front_radius(std::size_t c) const {
+  return meniscus_radius_for_pressure(par_.surface_tension, pressure_[c]);
+}
+
+void PressureImbibition::select_unknowns() {
+  // Candidates: Saturated cells (fronts only with a capacitance). A connected group of candidates
+  // with no anchor (a capacitance, or a flowing Dirichlet neighbour) has no defined pressure this
+  // step (it is cut off by shut Filling cells): it sits out, its liquid stays where it is.
+  const std::size_t nc = net_.cells();
+  auto candidate = [&](std::size_t c) {
+    return state_[c] == PoreState::Saturated && !(has_meniscus_face(c) && !(capacity_[c] > 0));
+  };
+  component_.assign(nc, -1);
+  unknown_index_.assign(nc, -1);
+  unknown_cell_.clear();
+  for (std::size_t seed = 0; seed < nc; ++seed) {
+    if (!candidate(seed) || component_[seed] >= 0) continue;
+    queue_.clear();
+    queue_.push_back(std::uint32_t(seed));
+    component_[seed] = std::int64_t(seed);
+    bool anchored = false;
+    for (std::size_t q = 0; q < queue_.size(); ++q) {
+      const std::size_t c = queue_[q];
+      anchored = anchored || capacity_[c] > 0;
+      for (int k = 0; k < 4; ++k) {
+        const std::int64_t o = neighbour(c, k);
+        if (o == kNoCell || std::size_t(o) == c || !flows(std::size_t(o))) continue;
+        if (!candidate(std::size_t(o))) {
+          anchored = true;
+        } else if (component_[std::size_t(o)] < 0) {
+          component_[std::size_t(o)] = std::int64_t(seed);
+          queue_.push_back(std::uint32_t(o));
+        }
+      }
+    }
+    if (!anchored) continue;
+    for (std::uint32_t c : queue_) unknown_index_[c] = 0;  // marked; numbered in cell order below
+  }
+  for (std::size_t c = 0; c < nc; ++c)
+    if (unknown_index_[c] == 0) {
+      unknown_index_[c] = std::int64_t(unknown_cell_.size());
+      unknown_cell_.push_back(std::uint32_t(c));
+    }
+}
+
+void PressureImbibition::solve_pressures(double dt) {
+  // Unknowns: the Saturated cells, numbered in cell order; rank r owns a contiguous slice.
+  // Interior ones conserve volume (Eq. 9), with a source (content - V_pore) / dt that hands back
+  // within one step what a drained neighbour or the solver's residual left in them; a front cell's
+  // menisci take Q_eff (Eq. 10), linearised as C (Phi - Phi_old) / dt with C = dV/dp: a coupling of
+  // conductance C / dt to its own old potential. Dirichlet: Reservoir and Filling cells (and fronts
+  // without capacitance), at their potentials Phi = p - rho_l g.x. A Filling cell only takes liquid:
+  // one that would give some is shut off and the system solved again (an active set; shut cells
+  // stay shut for the step, so it ends after at most as many passes as there are Filling cells).
+  const std::size_t nc = net_.cells();
+  blocked_.assign(nc, 0);
+  capacity_.assign(nc, 0.0);
+  for (std::size_t c = 0; c < nc; ++c)
+    if (state_[c] == PoreState::Saturated && has_meniscus_face(c)) capacity_[c] = capacitance(c);
+  const parallel::Communicator cm(comm_);
+  const int rank = cm.rank(), size = cm.size();
+  for (int pass = 0; pass < 1000; ++pass) {  // blocks only grow: it settles
+    select_unknowns();
+    const std::int64_t n = std::int64_t(unknown_cell_.size());
+    const std::int64_t begin = n * rank / size, end = n * (rank + 1) / size;
+    couplings_.clear();
+    sources_.assign(std::size_t(end - begin), 0.0);
+    for (std::int64_t u = begin; u < end; ++u) {
+      const std::size_t c = unknown_cell_[std::size_t(u)];
+      for (std::uint32_t f : net_.cell_face[c]) {
+        const auto fc = net_.face_cell[f];
+        const std::int64_t other = fc[0] == std::int64_t(c) ? fc[1] : fc[0];
+        if (other == kNoCell || !flows(std::size_t(other))) continue;
+        Coupling k;
+        k.row = u;
+        k.g = g_[f];
+        k.col = unknown_index_[std::size_t(other)];
+        if (k.col < 0) k.dirichlet_pressure = pressure_[std::size_t(other)] - potential_offset(std::size_t(other));
+        couplings_.push_back(k);
+      }
+      if (capacity_[c] > 0) {
+        Coupling k;
+        k.row = u;
+        k.g = capacity_[c] / dt;
+        k.dirichlet_pressure = pressure_[c] - potential_offset(c);
+        couplings_.push_back(k);
+      } else {
+        sources_[std::size_t(u - begin)] = (content_[c] - net_.pore_volume[c]) / dt;
+      }
+    }
+    if (n == 0) return;
+    phi_owned_.resize(std::size_t(end - begin));
+    for (std::int64_t u = begin; u < end; ++u) {
+      const std::size_t c = unknown_cell_[std::size_t(u)];
+      phi_owned_[std::size_t(u - begin)] = pressure_[c] - potential_offset(c);
+    }
+    system_->assemble(begin, end - begin, couplings_, sources_);
+    const PressureSolveResult res = system_->solve(phi_owned_);
+    report_.pressure_iterations += res.iterations;
+    // every rank needs every unknown (the network is replicated)
+    counts_.assign(size, 0);
+    displs_.assign(size, 0);
+    for (int r = 0; r < size; ++r) {
+      const std::int64_t b = n * r / size, e = n * (r + 1) / size;
+      counts_[r] = int(e - b), displs_[r] = int(b);
+    }
+    phi_all_.resize(std::size_t(n));
+    cm.all_gather(phi_owned_, phi_all_, counts_, displs_);
+    for (std::int64_t u = 0; u < n; ++u) {
+      const std::size_t c = unknown_cell_[std::size_t(u)];
+      pressure_[c] = phi_all_[std::size_t(u)] + potential_offset(c);
+    }
+    bool shut = false;
+    for (std::size_t c = 0; c < nc; ++c) {
+      if (state_[c] != PoreState::Filling || blocked_[c]) continue;
+      double in = 0;
+      for (int k = 0; k < 4; ++k) {
+        const std::int64_t o = neighbour(c, k);
+        if (o == kNoCell || std::size_t(o) == c || !flows(std::size_t(o))) continue;
+        in += g_[net_.cell_face[c][k]] * ((pressure_[std::size_t(o)] - potential_offset(std::size_t(o))) -
+                                          (pressure_[c] - potential_offset(c)));
+      }
+      if (in < 0) blocked_[c] = 1, shut = true;
+    }
+    if (!shut) return;
+  }
+  throw RuntimeFailure("pressure model: the filling pores' active set did not settle in 1000 passes");
+}
+
+double PressureImbibition::compute_fluxes(double dt) {
+  // q = g (Phi_a - Phi_b) dt leaves a and enters b (into delta_); the reservoir's side goes to
+  // the reservoir account. Returns the largest change of a cell's content over its pore volume.
+  delta_.assign(net_.cells(), 0.0);
+  delta_inflow_ = 0;
+  for (std::size_t f = 0; f < net_.faces(); ++f) {
+    const auto fc = net_.face_cell[f];
+    if (fc[1] == kNoCell) continue;
+    const std::size_t a = std::size_t(fc[0]), b = std::size_t(fc[1]);
+    if (!flows(a) || !flows(b)) continue;
+    const bool ra = state_[a] == PoreState::Reservoir, rb = state_[b] == PoreState::Reservoir;
+    if (ra && rb) continue;
+    const double q = g_[f] * ((pressure_[a] - potential_offset(a)) - (pressure_[b] - potential_offset(b))) * dt;
+    if (ra) delta_inflow_ += q; else delta_[a] -= q;
+    if (rb) delta_inflow_ -= q; else delta_[b] += q;
+  }
+  // Only the cells whose content the step integrates (fronts and Filling cells): interior cells
+  // hand back their excess by design, whatever the step.
+  double worst = 0;
+  for (std::size_t c = 0; c < net_.cells(); ++c)
+    if (delta_[c] != 0 && (state_[c] == PoreState::Filling || capacity_[c] > 0))
+      worst = std::max(worst, std::abs(delta_[c]) / std::abs(net_.pore_volume[c]));
+  return worst;
+}
+
+void PressureImbibition::move_fluxes() {
+  for (std::size_t c = 0; c < net_.cells(); ++c) content_[c] += delta_[c];
+  inflow_ += delta_inflow_;
+}
+
+void PressureImbibition::update_fronts() {
+  // Front and Filling cells: the content fixes the pressure (menisci) or the cell completes.
+  const std::size_t nc = net_.cells();
+  const double gamma = par_.surface_tension;
+  for (std::size_t c = 0; c < nc; ++c) {
+    if (state_[c] == PoreState::Empty || state_[c] == PoreState::Reservoir) continue;
+    const double r_lo = lowest_stable_radius(c);
+    if (state_[c] == PoreState::Filling) {
+      const double full = net_.pore_volume[c] + menisci_volume(c, r_lo);
+      if (content_[c] >= full) state_[c] = PoreState::Saturated;
+      else {
+        pressure_[c] = filling_pressure(c, r_lo);
+        continue;
+      }
+    }
+    if (!has_meniscus_face(c)) continue;  // interior: the solve gives its pressure
+    const double excess = content_[c] - net_.pore_volume[c];
+    const double v_lo = menisci_volume(c, r_lo);
+    if (!(excess >= v_lo - kRefillMargin * net_.pore_volume[c])) {
+      // The menisci would have to be thinner than d1 allows: they drain into the pore, which is
+      // no longer full. It goes back to Filling: held at its lowest stable pressure, it only
+      // takes liquid until it is full again (its content stays where it is, nothing jumps).
+      state_[c] = PoreState::Filling;
+      pressure_[c] = filling_pressure(c, r_lo);
+      ++report_.drained;
+      continue;
+    }
+    // V(r) grows with r; bracket [r_lo, r_hi] and bisect to round-off
+    double lo = r_lo, hi = 2 * r_lo;
+    while (menisci_volume(c, hi) < excess && hi < 1e12 * r_lo) lo = hi, hi *= 2;
+    if (menisci_volume(c, hi) < excess) {  // flat menisci hold no more: pressure 0
+      pressure_[c] = 0.0;
+      continue;
+    }
+    for (int it = 0; it < 200 && hi - lo > 1e-15 * hi; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (menisci_volume(c, mid) < excess ? lo : hi) = mid;
+    }
+    pressure_[c] = laplace_pressure(gamma, 0.5 * (lo + hi));
+  }
+}
+
+void PressureImbibition::fire_instabilities() {
+  // For every Empty cell with menisci (in its own frame): i4 (a meniscus touches the cell's fourth
+  // grain) or i3 (two of its menisci touch) fill it; with all four throats wetted the gas is
+  // trapped and it stays. A meniscus at a pressure >= 0 (flat) always invades.
+  const std::size_t nc = net_.cells();
+  const double theta = par_.contact_angle;
+  to_fill_.clear();
+  for (std::size_t c = 0; c < nc; ++c) {
+    if (state_[c] != PoreState::Empty) continue;
+    const auto& cv = net_.cell_vertex[c];
+    PoreBody body;
+    for (int k = 0; k < 4; ++k) body.p[k] = net_.vertex(cv[k]), body.R[k] = sphere_radius(cv[k]);
+    Meniscus m[4];
+    int wetted = 0, liquid_faces = 0, opposite[4];
+    bool fire = false;
+    std::array<bool, 4> on_face{false, false, false, false};
+    for (int k = 0; k < 4; ++k) {
+      const std::int64_t o = neighbour(c, k);
+      if (o == kNoCell || !is_liquid(std::size_t(o))) continue;
+      ++liquid_faces;
+      if (state_[std::size_t(o)] == PoreState::Filling) continue;  // no menisci until full
+      const double r = front_radius(std::size_t(o));
+      if (!std::isfinite(r) || !std::isfinite(stable_radius_[net_.cell_face[c][k]])) {
+        fire = true;  // a flat meniscus, or a throat no meniscus can span: the liquid invades
+        continue;
+      }
+      const Meniscus men = place_meniscus(cell_throat(c, k, true), r, theta);
+      if (!men.exists) continue;
+      on_face[k] = true;
+      opposite[wetted] = k;
+      m[wetted++] = men;
+    }
+    if (liquid_faces == 4 || gas_trapped(on_face)) continue;  // the gas cannot leave
+    for (int a = 0; a < wetted && !fire; ++a) {
+      const int k = opposite[a];
+      fire = imbibition_i4_grain_touch(m[a], body.p[k], body.R[k], theta).fires;
+      for (int b = a + 1; b < wetted && !fire; ++b) fire = imbibition_i3_menisci_touch(body, m[a], m[b]);
+    }
+    if (fire) to_fill_.push_back(std::uint32_t(c));
+  }
+  for (std::uint32_t c : to_fill_) {
+    // The menisci's liquid (on this cell's side of its throats) becomes the new pore's content.
+    double v = 0;
+    for (int k = 0; k < 4; ++k) {
+      const std::int64_t other = neighbour(c, k);
+      if (other == kNoCell) continue;
+      const std::size_t o = std::size_t(other);
+      if (state_[o] != PoreState::Saturated && state_[o] != PoreState::Reservoir) continue;
+      const double r = front_radius(o);
+      if (!std::isfinite(r)) continue;
+      const Meniscus men = place_meniscus(cell_throat(c, int(k), true), r, theta);
+      if (!men.exists) continue;
+      v += men.volume;
+      if (state_[o] == PoreState::Reservoir) inflow_ += men.volume; else content_[o] -= men.volume;
+    }
+    content_[c] = v;
+  }
+  // All fills of this pass at once: a cell filled now is no Empty neighbour for the next one's
+  // liquid transfer above, so the order does not matter.
+  for (std::uint32_t c : to_fill_) state_[c] = PoreState::Filling, ++report_.filled;
+  for (std::uint32_t c : to_fill_) pressure_[c] = filling_pressure(c, lowest_stable_radius(c));
+}
+
+double PressureImbibition::capacitance(std::size_t c) const {
+  // dV/dp of a front cell's menisci at its present radius (r = -2 gamma / p, so dr/dp = r^2 / 2 gamma).
+  const double r = front_radius(c);
+  if (!std::isfinite(r)) return 0.0;
+  const double dr = 1e-6 * r;
+  const double dvdr = (menisci_volume(c, r + dr) - menisci_volume(c, r)) / dr;
+  const double dvdp = dvdr * r * r / (2 * par_.surface_tension);
+  return std::isfinite(dvdp) && dvdp > 0 ? dvdp : 0.0;
+}
+
+void PressureImbibition::step(double dt) {
+  // Events first (they change which cells are unknowns), then one linearly implicit solve:
+  // the front cells' menisci enter as capacitances, so the step is stable for any dt.
+  report_.pressure_iterations = 0;
+  report_.substeps = 0;
+  try {
+    // Substeps: a step in which some cell would gain or lose more than a quarter of its pore
+    // volume is halved (the menisci's capacitance is linearised, and fills and drains are
+    // checked between substeps), down to dt / 2^12.
+    double left = dt;
+    while (left > 0) {
+      update_fronts();
+      fire_instabilities();
+      update_fronts();
+      double h = left;
+      for (;;) {
+        solve_pressures(h);
+        if (compute_fluxes(h) <= kMaxContentChange || h < dt * 0x1p-12) break;
+        h *= 0.5;
+      }
+      move_fluxes();
+      update_fronts();
+      left = h == left ? 0.0 : left - h;
+      ++report_.substeps;
+    }
+  } catch (const InputError& e) {  // a geometry routine refusing a state the model reached
+    throw RuntimeFailure(std::string("pressure model: ") + e.what());
+  }
+}
+
+std::vector<double> PressureImbibition::meniscus_radius() const {
+  std::vector<double> r(net_.faces(), 0.0);
+  for (std::size_t f = 0; f < net_.faces(); ++f) {
+    const auto fc = net_.face_cell[f];
+    if (fc[1] == kNoCell) continue;
+    const std::size_t a = std::size_t(fc[0]), b = std::size_t(fc[1]);
+    const bool la = state_[a] == PoreState::Saturated || state_[a] == PoreState::Reservoir;
+    const bool lb = state_[b] == PoreState::Saturated || state_[b] == PoreState::Reservoir;
+    if (la && state_[b] == PoreState::Empty) r[f] = front_radius(a);
+    if (lb && state_[a] == PoreState::Empty) r[f] = front_radius(b);
+  }
+  return r;
+}
+
+double PressureImbibition::liquid_volume() const {
+  double v = 0;
+  for (std::size_t c = 0; c < net_.cells(); ++c)
+    if (state_[c] == PoreState::Saturated || state_[c] == PoreState::Filling) v += content_[c];
+  return v;
+}
+
+std::uint64_t PressureImbibition::saturated_pores() const {
+  std::uint64_t n = 0;
+  for (PoreState s : state_) n += s == PoreState::Saturated || s == PoreState::Filling;
+  return n;
+}
+
+double PressureImbibition::front_height() const {
+  double z = 0;
+  std::uint64_t n = 0;
+  for (std::size_t c = 0; c < net_.cells(); ++c)
+    if ((state_[c] == PoreState::Saturated || state_[c] == PoreState::Reservoir || state_[c] == PoreState::Filling) &&
+        has_meniscus_face(c))
+      z += net_.cz[c], ++n;
+  return n ? z / double(n) : z_edge_;
+}
+
+void PressureImbibition::restore(const std::vector<PoreState>& state, const std::vector<double>& content,
+                                 const std::vector<double>& pressure, double inflow) {
+  if (state.size() != net_.cells() || content.size() != net_.cells() || pressure.size() != net_.cells())
+    throw InputError("checkpoint: /pores holds " + std::to_string(state.size()) + " cells, the pore network of the "
+                     "scene has " + std::to_string(net_.cells()));
+  state_ = state;
+  content_ = content;
+  pressure_ = pressure;
+  inflow_ = inflow;
+}
+
+}  // namespace wetcd::pores

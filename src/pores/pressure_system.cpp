@@ -1,0 +1,307 @@
+#include "wetcd/pores/pressure_system.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+#include "wetcd/core/errors.hpp"
+
+namespace wetcd::pores {
+namespace {
+
+void petsc_check(PetscErrorCode code, const char* call) {
+  if (code != 0) throw RuntimeFailure(std::string("PETSc call failed (error ") + std::to_string(int(code)) + "): " + call);
+}
+#define WETCD_PETSC(call) petsc_check((call), #call)
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+PetscLogStage log_stage(const char* name) {
+  PetscLogStage id = -1;
+  WETCD_PETSC(PetscLogStageGetId(name, &id));  // one stage per name, however many systems
+  if (id < 0) WETCD_PETSC(PetscLogStageRegister(name, &id));
+  return id;
+}
+
+// Every rank throws the same kind of error together, so that no rank is left waiting in a
+// collective call; the message is this rank's own when it found the problem.
+void throw_if_any_rank_failed(MPI_Comm comm, const std::string& local_error) {
+  int failed = local_error.empty() ? 0 : 1;
+  MPI_Allreduce(MPI_IN_PLACE, &failed, 1, MPI_INT, MPI_MAX, comm);
+  if (!failed) return;
+  throw InputError(local_error.empty() ? std::string("pressure system: bad input on another rank")
+                                       : "pressure system: " + local_error);
+}
+
+// Push / pop of a PETSc log stage that stays balanced when an exception leaves the scope.
+struct StageScope {
+  explicit StageScope(PetscLogStage stage) { PetscLogStagePush(stage); }
+  ~StageScope() { PetscLogStagePop(); }
+  StageScope(const StageScope&) = delete;
+  StageScope& operator=(const StageScope&) = delete;
+};
+
+}  // namespace
+
+PressureSystem::PressureSystem(MPI_Comm comm, std::string options_prefix, double relative_tolerance)
+    : comm_(comm), prefix_(std::move(options_prefix)), rtol_(relative_tolerance) {
+  PetscBool up = PETSC_FALSE;
+  PetscInitialized(&up);
+  if (!up) throw RuntimeFailure("PressureSystem needs PETSc to be initialised");
+  if (!(relative_tolerance > 0 && relative_tolerance < 1)) throw InputError("pressure system: rtol must lie in (0, 1)");
+  setup_stage_ = log_stage("Pressure setup");
+  solve_stage_ = log_stage("Pressure solve");
+}
+
+void PressureSystem::set_relative_tolerance(double rtol) {
+  if (!(rtol > 0 && rtol < 1)) throw InputError("pressure system: rtol must lie in (0, 1)");
+  rtol_ = rtol;
+}
+
+void PressureSystem::assemble(std::int64_t row_begin, std::int64_t n_owned, std::span<const Coupling> couplings,
+                              std::span<const double> sources) {
+  const StageScope stage(setup_stage_);
+  const auto t0 = std::chrono::steady_clock::now();
+  std::string error;
+
+  // Global size and the contiguity of the ranges (the PETSc layout is rank-ordered blocks).
+  std::int64_t owned = std::max<std::int64_t>(n_owned, 0), expected_begin = 0, global = 0;
+  MPI_Exscan(&owned, &expected_begin, 1, MPI_INT64_T, MPI_SUM, comm_);
+  int rank = 0;
+  MPI_Comm_rank(comm_, &rank);
+  if (rank == 0) expected_begin = 0;  // MPI_Exscan leaves rank 0's result undefined
+  MPI_Allreduce(&owned, &global, 1, MPI_INT64_T, MPI_SUM, comm_);
+  if (n_owned < 0)
+    error = "negative number of owned unknowns";
+  else if (row_begin != expected_begin)
+    error = "owned rows start at " + std::to_string(row_begin) + ", the ranks before own " +
+            std::to_string(expected_begin) + " (ranges must be contiguous in rank order)";
+  else if (global > std::int64_t(std::numeric_limits<PetscInt>::max()))
+    error = "too many unknowns for PetscInt";
+  else if (!sources.empty() && std::int64_t(sources.size()) != n_owned)
+    error = "sources must be empty or have one value per owned unknown";
+  else if (couplings.size() >= std::numeric_limits<std::uint32_t>::max())
+    error = "too many couplings on one rank";
+  else if (!std::all_of(sources.begin(), sources.end(), [](double v) { return std::isfinite(v); }))
+    error = "non-finite source term";
+
+  // Group the couplings by row (counting sort), checking each one.
+  const std::size_t n = error.empty() ? std::size_t(n_owned) : 0;
+  bucket_start_.assign(n + 1, 0);
+  if (error.empty()) {
+    for (const Coupling& c : couplings) {
+      if (c.row < row_begin || c.row >= row_begin + n_owned) {
+        error = "coupling row " + std::to_string(c.row) + " is not owned by this rank";
+        break;
+      }
+      if (c.col != kDirichletNeighbour && (c.col < 0 || c.col >= global || c.col == c.row)) {
+        error = "coupling of row " + std::to_string(c.row) + " to invalid column " + std::to_string(c.col);
+        break;
+      }
+      if (!(c.g > 0) || !std::isfinite(c.g) || (c.col == kDirichletNeighbour && !std::isfinite(c.dirichlet_pressure))) {
+        error = "coupling of row " + std::to_string(c.row) + " has conductance " + std::to_string(c.g) +
+                " (must be positive and finite) or a non-finite Dirichlet pressure";
+        break;
+      }
+      ++bucket_start_[std::size_t(c.row - row_begin) + 1];
+    }
+  }
+  if (error.empty()) {
+    for (std::size_t i = 0; i < n; ++i) bucket_start_[i + 1] += bucket_start_[i];
+    bucket_.resize(couplings.size());
+    std::vector<std::int64_t>& next = bucket_start_;  // advance the starts, then shift back
+    for (std::uint32_t k = 0; k < couplings.size(); ++k) bucket_[next[std::size_t(couplings[k].row - row_begin)]++] = k;
+    for (std::size_t i = n; i > 0; --i) next[i] = next[i - 1];
+    next[0] = 0;
+  }
+
+  // Local rows in CSR: diagonal sum_j g_ij, off-diagonals -g_ij for unknown neighbours (sorted,
+  // repeated pairs merged), rhs sum_{j Dirichlet} g_ij p_j + s_i.
+  row_start_.assign(1, 0);
+  columns_.clear();
+  values_.clear();
+  rhs_.assign(n, 0.0);
+  for (std::size_t i = 0; i < n && error.empty(); ++i) {
+    const std::int64_t row = row_begin + std::int64_t(i);
+    if (bucket_start_[i] == bucket_start_[i + 1]) {
+      error = "unknown " + std::to_string(row) + " has no coupling (its pressure is undetermined)";
+      break;
+    }
+    double diagonal = 0, rhs = sources.empty() ? 0.0 : sources[i];
+    scratch_.clear();
+    for (std::int64_t k = bucket_start_[i]; k < bucket_start_[i + 1]; ++k) {
+      const Coupling& c = couplings[bucket_[std::size_t(k)]];
+      diagonal += c.g;
+      if (c.col == kDirichletNeighbour)
+        rhs += c.g * c.dirichlet_pressure;
+      else
+        scratch_.emplace_back(c.col, c.g);
+    }
+    std::sort(scratch_.begin(), scratch_.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    bool diagonal_placed = false;
+    auto place_diagonal = [&] {
+      columns_.push_back(PetscInt(row));
+      values_.push_back(diagonal);
+      diagonal_placed = true;
+    };
+    for (std::size_t k = 0; k < scratch_.size(); ++k) {
+      const auto [col, g] = scratch_[k];
+      if (!diagonal_placed && col > row) place_diagonal();
+      if (k > 0 && scratch_[k - 1].first == col)
+        values_.back() -= g;
+      else {
+        columns_.push_back(PetscInt(col));
+        values_.push_back(-g);
+      }
+    }
+    if (!diagonal_placed) place_diagonal();
+    rhs_[i] = rhs;
+    row_start_.push_back(PetscInt(columns_.size()));
+  }
+  throw_if_any_rank_failed(comm_, error);
+
+  // Same pattern on every rank: keep the matrix and the solver (the AMG hierarchy is rebuilt
+  // from the new values at the next KSPSetUp, PETSc sees the matrix state change).
+  int same = matrix_ && row_begin == row_begin_ && n_owned == owned_rows_ && row_start_ == previous_row_start_ &&
+             columns_ == previous_columns_;
+  MPI_Allreduce(MPI_IN_PLACE, &same, 1, MPI_INT, MPI_MIN, comm_);
+  pattern_reused_ = same != 0;
+  if (!pattern_reused_) rebuild(row_begin, n_owned);
+  insert_values();
+  // Tells the KSP that the operator changed, so that the next KSPSetUp rebuilds the
+  // preconditioner from the new values (PCSetUp sees SAME_NONZERO_PATTERN).
+  if (pattern_reused_) WETCD_PETSC(KSPSetOperators(ksp_.get(), matrix_.get(), matrix_.get()));
+  assemble_seconds_ = seconds_since(t0);
+}
+
+void PressureSystem::rebuild(std::int64_t row_begin, std::int64_t n_owned) {
+  ksp_.reset();
+  residual_.reset();
+  rhs_vec_.reset();
+  solution_.reset();
+  matrix_.reset();
+  row_begin_ = row_begin;
+  owned_rows_ = n_owned;
+  MPI_Allreduce(&n_owned, &global_rows_, 1, MPI_INT64_T, MPI_SUM, comm_);
+  previous_row_start_ = row_start_;
+  previous_columns_ = columns_;
+
+  // Exact preallocation: diagonal block = columns inside the owned range.
+  const std::size_t n = std::size_t(n_owned);
+  std::vector<PetscInt> diagonal_nnz(n), off_diagonal_nnz(n);
+  for (std::size_t i = 0; i < std::size_t(n_owned); ++i) {
+    PetscInt inside = 0;
+    for (PetscInt k = row_start_[i]; k < row_start_[i + 1]; ++k)
+      inside += columns_[std::size_t(k)] >= row_begin && columns_[std::size_t(k)] < row_begin + n_owned;
+    diagonal_nnz[i] = inside;
+    off_diagonal_nnz[i] = row_start_[i + 1] - row_start_[i] - inside;
+  }
+  Mat a = nullptr;
+  WETCD_PETSC(MatCreate(comm_, matrix_.out()));
+  a = matrix_.get();
+  WETCD_PETSC(MatSetSizes(a, PetscInt(n_owned), PetscInt(n_owned), PetscInt(global_rows_), PetscInt(global_rows_)));
+  WETCD_PETSC(MatSetType(a, MATAIJ));
+  WETCD_PETSC(MatSeqAIJSetPreallocation(a, 0, diagonal_nnz.data()));
+  WETCD_PETSC(MatMPIAIJSetPreallocation(a, 0, diagonal_nnz.data(), 0, off_diagonal_nnz.data()));
+  WETCD_PETSC(MatSetOption(a, MAT_NEW_NONZERO_ALLOCATION_ERR, PETSC_TRUE));  // preallocation is exact
+  WETCD_PETSC(MatSetOption(a, MAT_NO_OFF_PROC_ENTRIES, PETSC_TRUE));        // rows are set by their owner
+  WETCD_PETSC(MatSetOption(a, MAT_SYMMETRIC, PETSC_TRUE));
+  WETCD_PETSC(MatSetOption(a, MAT_SYMMETRY_ETERNAL, PETSC_TRUE));
+  WETCD_PETSC(MatSetOption(a, MAT_SPD, PETSC_TRUE));  // lets GAMG estimate eigenvalues with CG
+  WETCD_PETSC(MatSetOption(a, MAT_SPD_ETERNAL, PETSC_TRUE));
+  WETCD_PETSC(MatCreateVecs(a, solution_.out(), rhs_vec_.out()));
+  WETCD_PETSC(VecDuplicate(rhs_vec_.get(), residual_.out()));
+  configure_solver();
+}
+
+void PressureSystem::insert_values() {
+  Mat a = matrix_.get();
+  for (std::size_t i = 0; i < std::size_t(owned_rows_); ++i) {
+    const PetscInt row = PetscInt(row_begin_ + std::int64_t(i));
+    const PetscInt start = row_start_[i], count = row_start_[i + 1] - start;
+    // Every stored entry is overwritten, so the reused matrix needs no MatZeroEntries pass.
+    WETCD_PETSC(MatSetValues(a, 1, &row, count, columns_.data() + start, values_.data() + start, INSERT_VALUES));
+  }
+  WETCD_PETSC(MatAssemblyBegin(a, MAT_FINAL_ASSEMBLY));
+  WETCD_PETSC(MatAssemblyEnd(a, MAT_FINAL_ASSEMBLY));
+  PetscScalar* b = nullptr;
+  WETCD_PETSC(VecGetArray(rhs_vec_.get(), &b));
+  std::copy(rhs_.begin(), rhs_.end(), b);
+  WETCD_PETSC(VecRestoreArray(rhs_vec_.get(), &b));
+}
+
+void PressureSystem::configure_solver() {
+  WETCD_PETSC(KSPCreate(comm_, ksp_.out()));
+  KSP ksp = ksp_.get();
+  WETCD_PETSC(KSPSetOptionsPrefix(ksp, prefix_.c_str()));
+  WETCD_PETSC(KSPSetOperators(ksp, matrix_.get(), matrix_.get()));
+  WETCD_PETSC(KSPSetType(ksp, KSPCG));
+  // Unpreconditioned residual: the stopping test ||b - A p|| <= rtol ||b|| means the same under
+  // any preconditioner (with a nonzero initial guess PETSc's default test is relative to ||b||,
+  // so a warm start from a converged solution stops at once).
+  WETCD_PETSC(KSPSetNormType(ksp, KSP_NORM_UNPRECONDITIONED));
+  // No divergence test on the residual growth: a warm start far from the solution (a cell just
+  // filled or drained) may begin many orders above ||b||, and still converges.
+  WETCD_PETSC(KSPSetTolerances(ksp, rtol_, 1e-50, 1e300, 10000));
+  WETCD_PETSC(KSPSetInitialGuessNonzero(ksp, PETSC_TRUE));
+  PC pc = nullptr;
+  WETCD_PETSC(KSPGetPC(ksp, &pc));
+  WETCD_PETSC(PCSetType(pc, PCHYPRE));
+  WETCD_PETSC(PCHYPRESetType(pc, "boomeramg"));
+  WETCD_PETSC(KSPSetFromOptions(ksp));
+}
+
+PressureSolveResult PressureSystem::solve(std::span<double> pressures_owned) {
+  if (!ksp_) throw InputError("pressure system: solve() before assemble()");
+  if (std::int64_t(pressures_owned.size()) != owned_rows_)
+    throw InputError("pressure system: solve() needs one pressure per owned unknown");
+  PressureSolveResult result;
+  result.assemble_seconds = assemble_seconds_;
+  result.pattern_reused = pattern_reused_;
+  Vec x = solution_.get(), b = rhs_vec_.get(), r = residual_.get();
+  PetscScalar* xs = nullptr;
+  WETCD_PETSC(VecGetArray(x, &xs));
+  std::copy(pressures_owned.begin(), pressures_owned.end(), xs);
+  WETCD_PETSC(VecRestoreArray(x, &xs));
+
+  auto t0 = std::chrono::steady_clock::now();
+  {
+    const StageScope stage(setup_stage_);
+    WETCD_PETSC(KSPSetUp(ksp_.get()));
+  }
+  result.setup_seconds = seconds_since(t0);
+
+  const StageScope stage(solve_stage_);
+  t0 = std::chrono::steady_clock::now();
+  WETCD_PETSC(KSPSolve(ksp_.get(), b, x));
+  result.solve_seconds = seconds_since(t0);
+  PetscInt iterations = 0;
+  WETCD_PETSC(KSPGetIterationNumber(ksp_.get(), &iterations));
+  WETCD_PETSC(KSPGetConvergedReason(ksp_.get(), &result.reason));
+  result.iterations = int(iterations);
+  // The true residual, not the solver's recurrence: what the caller's fluxes will balance to.
+  WETCD_PETSC(MatMult(matrix_.get(), x, r));
+  WETCD_PETSC(VecAYPX(r, -1.0, b));
+  WETCD_PETSC(VecNorm(r, NORM_2, &result.residual_norm));
+  WETCD_PETSC(VecNorm(b, NORM_2, &result.rhs_norm));
+
+  double times[2] = {result.setup_seconds, result.solve_seconds};  // the slowest rank's
+  MPI_Allreduce(MPI_IN_PLACE, times, 2, MPI_DOUBLE, MPI_MAX, comm_);
+  result.setup_seconds = times[0];
+  result.solve_seconds = times[1];
+  if (result.reason < 0)
+    throw RuntimeFailure(std::string("pressure solve diverged: KSP_") + KSPConvergedReasons[result.reason] +
+                         " after " + std::to_string(result.iterations) + " iterations, ||b - A p|| = " +
+                         std::to_string(result.residual_norm) + ", ||b|| = " + std::to_string(result.rhs_norm));
+  const PetscScalar* xr = nullptr;
+  WETCD_PETSC(VecGetArrayRead(x, &xr));
+  std::copy(xr, xr + owned_rows_, pressures_owned.begin());
+  WETCD_PETSC(VecRestoreArrayRead(x, &xr));
+  return result;
+}
+
+}  // namespace wetcd::pores
