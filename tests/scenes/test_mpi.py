@@ -35,8 +35,10 @@ output: {{every: 10, checkpoint_every: 100}}
 
 
 def mpirun(n, args, **kw):
+    # A guard against hangs, not a speed test: 3 ranks oversubscribed on 2 cores next to the other
+    # scene tests (the pore-network tests among them) took more than 600 s once.
     return subprocess.run([MPIRUN, "--oversubscribe", "--allow-run-as-root", "-n", str(n), *map(str, args)],
-                          capture_output=True, text=True, timeout=600, stdin=subprocess.DEVNULL, **kw)
+                          capture_output=True, text=True, timeout=1500, stdin=subprocess.DEVNULL, **kw)
 
 
 def run(wetcd_exe, n, scene, out, *extra):
