@@ -87,7 +87,7 @@ PermeabilityResult measure_permeability(const pores::PoreNetwork& net, const std
     if (res.fixed[a] == 2 && res.fixed[b] != 2) res.outflow -= q;
   }
   res.length = z_high / double(n_high) - z_low / double(n_low);
-  res.permeability = viscosity * res.inflow / cross_section * res.length / 1.0;
+  res.permeability = viscosity * res.inflow * res.length / cross_section;  // dP = 1
   return res;
 }
 

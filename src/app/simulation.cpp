@@ -101,8 +101,10 @@ Simulation::Simulation(scene::Scene scene, RunOptions options, MPI_Comm comm)
   }
   std::vector<std::int32_t> saved_owners;
   int saved_ranks = 0;
+  io::StateRecord restart_record;  // kept for the pore liquid, restored once its network is built
   if (!options_.restart.empty()) {
-    const io::StateRecord r = io::read_state_file(options_.restart, comm_);
+    restart_record = io::read_state_file(options_.restart, comm_);
+    const io::StateRecord& r = restart_record;
     restore(r);
     saved_owners = r.bin_owner;
     saved_ranks = r.ranks;
@@ -122,7 +124,7 @@ Simulation::Simulation(scene::Scene scene, RunOptions options, MPI_Comm comm)
   if (!options_.restart.empty()) glue_to_walls();
   if (pressure_model()) {
     build_pore_liquid();
-    if (!options_.restart.empty()) restore_pore_liquid(io::read_state_file(options_.restart, comm_));
+    if (!options_.restart.empty()) restore_pore_liquid(restart_record);
   }
   double grain_mass = 0;
   for (std::size_t k = 0; k < state_.particles.size(); ++k)

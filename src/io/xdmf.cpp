@@ -94,6 +94,7 @@ std::string pores_grid(const PoreXdmfEntry& e) {
   return g;
 }
 
+// Through a temporary, renamed, so that ParaView never opens a half-written index.
 void write_text_atomically(const std::string& path, const std::string& text) {
   const std::string temporary = path + ".tmp";
   {
@@ -134,19 +135,7 @@ void write_xdmf_series(const std::string& xdmf_path, const std::vector<XdmfEntry
       "  </Domain>\n"
       "</Xdmf>\n";
 
-  // Through a temporary so that ParaView never opens a half-written index.
-  const std::string temporary = xdmf_path + ".tmp";
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.close();
-    if (!out) throw RuntimeFailure("cannot write " + temporary);
-  }
-  std::error_code error;
-  std::filesystem::rename(temporary, xdmf_path, error);
-  if (error)
-    throw RuntimeFailure("cannot rename " + temporary + " onto " + xdmf_path + ": " +
-                         error.message());
+  write_text_atomically(xdmf_path, text);
 }
 
 }  // namespace wetcd::io

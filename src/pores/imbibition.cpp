@@ -143,10 +143,9 @@ double PressureImbibition::potential_offset(std::size_t c) const {
 }
 
 bool PressureImbibition::has_meniscus_face(std::size_t c) const {
-  for (std::uint32_t f : net_.cell_face[c]) {
-    const auto fc = net_.face_cell[f];
-    const std::int64_t other = fc[0] == std::int64_t(c) ? fc[1] : fc[0];
-    if (other != kNoCell && state_[std::size_t(other)] == PoreState::Empty) return true;
+  for (int k = 0; k < 4; ++k) {
+    const std::int64_t o = neighbour(c, k);
+    if (o != kNoCell && state_[std::size_t(o)] == PoreState::Empty) return true;
   }
   return false;
 }
