@@ -8,6 +8,7 @@ set_target_properties(bench_checkpoint_io PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${
 # Pore pressure solve (CG + BoomerAMG vs GAMG) on random Delaunay graphs (docs/PRESSURE_SOLVER.md).
 add_executable(bench_pressure_solve ${CMAKE_CURRENT_SOURCE_DIR}/pressure_solve.cpp)
 target_link_libraries(bench_pressure_solve PRIVATE wetcd_lib CGAL::CGAL)
+target_include_directories(bench_pressure_solve PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 set_target_properties(bench_pressure_solve PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 add_executable(bench_pore_network ${CMAKE_CURRENT_SOURCE_DIR}/pore_network.cpp)
 target_link_libraries(bench_pore_network PRIVATE wetcd_lib)

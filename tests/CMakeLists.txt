@@ -1,6 +1,7 @@
 file(GLOB UNIT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
 add_executable(unit_tests ${UNIT_SOURCES})
 target_link_libraries(unit_tests PRIVATE wetcd_lib GTest::gtest)
+target_include_directories(unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 set_target_properties(unit_tests PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 include(GoogleTest)
 gtest_discover_tests(unit_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60
@@ -30,3 +31,13 @@ set_tests_properties(scenes.test_mpi PROPERTIES TIMEOUT 2700)
 # The pore-network tests generate dense packings (up to 2000 grains at solid fraction 0.64) and run
 # two capillary rises to rest: about 6 minutes alone, more beside the other scene tests.
 set_tests_properties(scenes.test_pores PROPERTIES TIMEOUT 1800)
+
+# The unit tests of collective code under MPI, on 2 and 3 ranks (label mpi): the pore network built
+# across ranks against the one-rank build (DistributedNetwork) and the distributed pressure system.
+foreach(ranks 2 3)
+  add_test(NAME unit_mpi.ranks${ranks}
+           COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe --allow-run-as-root ${MPIEXEC_NUMPROC_FLAG} ${ranks}
+                   $<TARGET_FILE:unit_tests> --gtest_filter=DistributedNetwork*:PressureSystem*
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(unit_mpi.ranks${ranks} PROPERTIES LABELS mpi TIMEOUT 300)
+endforeach()

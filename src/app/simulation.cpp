@@ -153,16 +153,20 @@ Simulation::Simulation(scene::Scene scene, RunOptions options, MPI_Comm comm)
   step_start_ = std::make_shared<StepStart>();
   add_dry_stages(pipeline_, scene_, state_, ctx_, step_start_, rmax, bin_edge - 2 * rmax);
   if (pendular()) add_pendular_stages(pipeline_, scene_, ctx_, law_, state_.domain);
-  if (pressure_model()) pipeline_.add(std::make_unique<PoreLiquidUpdate>(imbibition_));
+  if (pressure_model()) {
+    if (pore_coupling_) {
+      imbibition_->grain_forces(pore_coupling_->force);  // for the first step
+      pipeline_.insert_after("predict", std::make_unique<PoreLiquidForces>(pore_coupling_));
+    }
+    pipeline_.add(std::make_unique<PoreLiquidUpdate>(imbibition_, pore_coupling_, comm_));
+  }
 }
 
 void Simulation::build_pore_liquid() {
-  // Every rank holds the whole packing here (before distribute()), and the grains never move:
-  // the network is built once, the same on every rank.
+  // Every rank holds the whole packing here (before distribute()): the network is built from it,
+  // the same on every rank. Its vertices refer to grain slots, the grains in ascending id order
+  // (so that a restart, which reads the grains in another order, builds the same network).
   const std::string& f = scene_.file;
-  if (!scene_.fixed)
-    throw InputError(f + ": key 'particles.fixed': liquid.model: pressure needs fixed grains in this version "
-                         "(moving grains need retriangulation, not built yet)");
   if (state_.domain.periodic[2])
     throw InputError(f + ": key 'domain.periodic': liquid.model: pressure needs z non-periodic (the reservoir "
                          "is connected on a z side)");
@@ -172,33 +176,47 @@ void Simulation::build_pore_liquid() {
       throw InputError(f + ": key 'gravity': with liquid.density > 0 gravity must be perpendicular to the periodic "
                            "axes (the hydrostatic pressure would not be periodic)");
   const Particles& p = state_.particles;
+  std::vector<std::uint32_t> order(p.size());
+  for (std::uint32_t k = 0; k < order.size(); ++k) order[k] = k;
+  std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return p.id[a] < p.id[b]; });
+  std::vector<std::uint64_t> slot_id(p.size());
+  pore_slot_radius_.resize(p.size());
+  std::vector<Vec3> slot_x(p.size());
   double rmax = 0;
-  for (double r : p.radius) rmax = std::max(rmax, r);
-  pores::TriangulationInput in;
-  in.x = p.x, in.y = p.y, in.z = p.z, in.radius = p.radius;
-  in.domain = state_.domain;
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    slot_id[k] = p.id[order[k]];
+    slot_x[k] = p.position(order[k]);
+    pore_slot_radius_[k] = p.radius[order[k]];
+    rmax = std::max(rmax, p.radius[order[k]]);
+  }
+  pore_input_ = pores::TriangulationInput{};
+  pore_input_.domain = state_.domain;
+  std::array<bool, 3> wall_axis{false, false, false};
   for (const Wall& w : state_.walls) {
     int axes = 0;
     for (int a = 0; a < 3; ++a) axes += std::abs(w.normal[a]) > 1e-12;
     if (axes != 1)
       throw InputError(f + ": key 'walls': liquid.model: pressure needs walls normal to x, y or z (wall '" + w.name + "')");
-    in.walls.push_back({w.point, w.normal});
+    if (!scene_.fixed && (w.control != Wall::Control::Kinematic || norm(w.velocity) != 0))
+      throw InputError(f + ": key 'walls': liquid.model: pressure with moving grains needs fixed walls (wall '" +
+                       w.name + "' moves; the network's wall feet stay on the wall planes)");
+    for (int a = 0; a < 3; ++a) wall_axis[a] = wall_axis[a] || std::abs(w.normal[a]) > 1e-12;
+    pore_input_.walls.push_back({w.point, w.normal});
   }
-  in.image_shell = 8 * rmax;
-  in.front_axis = 2;
-  in.boundary_layer = 0;
+  pore_input_.image_shell = 8 * rmax;
+  pore_input_.front_axis = 2;
+  pore_input_.boundary_layer = 0;
   if (!(L.entry_depth > 0)) {
     scene_.liquid.entry_depth = rmax;
     scene_.resolved["liquid"]["entry_depth"] = rmax;
   }
   pores::PoreNetwork net;
   try {
-    net = pores::build_pore_network(in);
+    net = triangulate_grains(slot_x);
   } catch (const InputError& e) {
     throw InputError(f + ": key 'particles': pore network: " + e.what());
   }
-  pore_vertex_id_.resize(net.vertices());
-  for (std::size_t v = 0; v < net.vertices(); ++v) pore_vertex_id_[v] = p.id[net.vertex_grain[v]];
+  pore_slot_id_ = slot_id;
   pores::ImbibitionParameters par;
   par.surface_tension = L.surface_tension;
   par.contact_angle = L.contact_angle;
@@ -211,6 +229,28 @@ void Simulation::build_pore_liquid() {
   par.drainage_lambda = L.drainage_lambda;
   par.tolerance = L.pressure_tolerance;
   imbibition_ = std::make_shared<pores::PressureImbibition>(std::move(net), par, comm_);
+  if (!scene_.fixed) {
+    pore_coupling_ = std::make_shared<PoreGrainCoupling>(std::move(slot_id));
+    pore_coupling_->followed = slot_x;
+    pore_coupling_->domain = state_.domain;
+    pore_coupling_->wall_axis = wall_axis;
+    pore_coupling_->delaunay_tolerance = L.delaunay_tolerance;
+    pore_coupling_->rebuild = [this](std::span<const Vec3> x) {
+      try {
+        return triangulate_grains(x);
+      } catch (const InputError& e) {  // the grains moved into a state the network refuses
+        throw RuntimeFailure(std::string("pore network rebuild: ") + e.what());
+      }
+    };
+  }
+}
+
+pores::PoreNetwork Simulation::triangulate_grains(std::span<const Vec3> x) {
+  pore_slot_x_.resize(x.size()), pore_slot_y_.resize(x.size()), pore_slot_z_.resize(x.size());
+  for (std::size_t k = 0; k < x.size(); ++k) pore_slot_x_[k] = x[k].x, pore_slot_y_[k] = x[k].y, pore_slot_z_[k] = x[k].z;
+  pore_input_.x = pore_slot_x_, pore_input_.y = pore_slot_y_, pore_input_.z = pore_slot_z_;
+  pore_input_.radius = pore_slot_radius_;
+  return pores::build_pore_network(pore_input_, comm_);  // each rank triangulates its slab (docs/PORES.md)
 }
 
 void Simulation::restore_pore_liquid(const io::StateRecord& r) {
@@ -224,10 +264,12 @@ void Simulation::restore_pore_liquid(const io::StateRecord& r) {
   const pores::PoreNetwork& net = imbibition_->network();
   bool same = state.size() == net.cells() && cell_vertex.size() == 4 * net.cells() && inflow.size() == 1 &&
               vertex_grain.size() == net.vertices();
-  for (std::size_t v = 0; same && v < net.vertices(); ++v) same = vertex_grain[v] == pore_vertex_id_[v];
+  for (std::size_t v = 0; same && v < net.vertices(); ++v) same = vertex_grain[v] == pore_slot_id_[net.vertex_grain[v]];
   for (std::size_t c = 0; same && c < net.cells(); ++c)
     for (int k = 0; k < 4; ++k) same = same && cell_vertex[4 * c + k] == net.cell_vertex[c][k];
-  if (!same)
+  if (!same && (scene_.fixed || inflow.size() != 1 || content.size() != state.size() ||
+                pressure.size() != state.size() || cell_vertex.size() != 4 * state.size() ||
+                r.pore_cell_volume.size() != state.size() || r.pore_vertex_position.size() != 3 * vertex_grain.size()))
     throw InputError(f + ": the checkpoint's pore network (" + std::to_string(state.size()) +
                      " cells) is not the one the scene's grains give (" + std::to_string(net.cells()) + " cells)");
   std::vector<pores::PoreState> st(state.size());
@@ -235,7 +277,32 @@ void Simulation::restore_pore_liquid(const io::StateRecord& r) {
     if (state[c] > 3) throw InputError(f + ": /pores/cell_state holds " + std::to_string(state[c]) + " (0 to 3)");
     st[c] = pores::PoreState(state[c]);
   }
-  imbibition_->restore(st, content, pressure, inflow[0]);
+  if (same) {
+    imbibition_->restore(st, content, pressure, inflow[0]);
+  } else {
+    // Moving grains, a checkpoint written at a failure or a signal (the regular ones are written
+    // right after a rebuild, which this run repeats): carry its liquid onto the network the grains
+    // give now, as a rebuild would.
+    pores::PoreNetwork old;
+    const std::size_t nv = vertex_grain.size();
+    old.vx.resize(nv), old.vy.resize(nv), old.vz.resize(nv);
+    for (std::size_t v = 0; v < nv; ++v)
+      old.vx[v] = r.pore_vertex_position[3 * v], old.vy[v] = r.pore_vertex_position[3 * v + 1],
+      old.vz[v] = r.pore_vertex_position[3 * v + 2];
+    old.cell_vertex.resize(st.size());
+    for (std::size_t c = 0; c < st.size(); ++c)
+      for (int k = 0; k < 4; ++k) {
+        if (cell_vertex[4 * c + k] >= nv) throw InputError(f + ": /pores/cell_vertex names a vertex beyond /pores/vertex_grain");
+        old.cell_vertex[c][k] = cell_vertex[4 * c + k];
+      }
+    old.pore_volume = r.pore_cell_volume;
+    imbibition_->restore(std::vector<pores::PoreState>(net.cells(), pores::PoreState::Empty),
+                         std::vector<double>(net.cells(), 0.0), std::vector<double>(net.cells(), 0.0), inflow[0]);
+    imbibition_->carry_liquid(old, st, content, pressure, state_.domain);
+    if (rank_ == 0)
+      std::fprintf(stderr, "wetcd: %s: the checkpoint's pore network differs from the grains' (written at a failure "
+                   "or a signal): its liquid is carried onto the new network\n", f.c_str());
+  }
 }
 
 void Simulation::glue_to_walls() {
@@ -491,7 +558,8 @@ std::vector<std::string> Simulation::series_columns() const {
       c.push_back(s);
   if (pressure_model())
     for (const char* s : {"liquid_volume", "reservoir_inflow", "saturated_pores", "front_height", "pressure_iterations",
-                          "pores_filled", "pores_drained", "liquid_substeps"})
+                          "pores_filled", "pores_drained", "liquid_substeps", "network_rebuilds",
+                          "liquid_force"})
       c.push_back(s);
   return c;
 }
@@ -556,6 +624,14 @@ std::vector<double> Simulation::series_row(double wall_seconds) {
     v.push_back(double(rep.filled - filled_reported_));
     v.push_back(double(rep.drained - drained_reported_));
     v.push_back(double(rep.substeps));
+    v.push_back(double(rep.rebuilds - rebuilds_reported_));
+    double force = 0;  // sum of the magnitudes on the grains (moving grains; 0 when fixed)
+    if (pore_coupling_) {
+      const std::vector<double>& F = pore_coupling_->force;
+      for (std::size_t k = 0; k + 2 < F.size(); k += 3) force += std::sqrt(F[k] * F[k] + F[k + 1] * F[k + 1] + F[k + 2] * F[k + 2]);
+    }
+    v.push_back(force);
+    rebuilds_reported_ = rep.rebuilds;
     filled_reported_ = rep.filled;
     drained_reported_ = rep.drained;
   }
@@ -682,6 +758,9 @@ io::StateRecord Simulation::record(bool from_step_start) const {
 }
 
 void Simulation::write_checkpoint(bool from_step_start) {
+  // Moving grains: the network is rebuilt at the positions written, so that a restart, which
+  // triangulates those positions, continues on the same network.
+  if (pore_coupling_ && !from_step_start) pore_coupling_->rebuild_now(*imbibition_, state_.particles, ctx_->comm);
   io::write_state_file(numbered(options_.output_dir, "checkpoint", state_.step), record(from_step_start), comm_, true);
 }
 
@@ -712,7 +791,8 @@ void Simulation::fill_pore_record(io::StateRecord& r) const {
   for (std::size_t v = 0; v < nv; ++v)
     r.pore_vertex_position[3 * v] = net.vx[v], r.pore_vertex_position[3 * v + 1] = net.vy[v],
     r.pore_vertex_position[3 * v + 2] = net.vz[v];
-  r.pore_vertex_grain = pore_vertex_id_;
+  r.pore_vertex_grain.resize(nv);
+  for (std::size_t v = 0; v < nv; ++v) r.pore_vertex_grain[v] = pore_slot_id_[net.vertex_grain[v]];
   r.pore_cell_vertex.resize(4 * nc);
   r.pore_cell_centre.resize(3 * nc);
   r.pore_cell_state.resize(nc);

@@ -117,4 +117,8 @@ void Communicator::all_gather(std::span<const double> local, std::span<double> a
                  MPI_DOUBLE, comm_);
 }
 
+void Communicator::all_gather(int local, std::span<int> all) const {
+  MPI_Allgather(&local, 1, MPI_INT, all.data(), 1, MPI_INT, comm_);
+}
+
 }  // namespace wetcd::parallel

@@ -7,7 +7,9 @@
 
 #include "wetcd/core/errors.hpp"
 #include "wetcd/parallel/communicator.hpp"
+#include "wetcd/pores/liquid_forces.hpp"
 #include "wetcd/pores/meniscus.hpp"
+#include "wetcd/pores/pore_geometry.hpp"
 #include "wetcd/pores/pressure_system.hpp"
 
 namespace wetcd::pores {
@@ -24,12 +26,25 @@ constexpr double kRefillMargin = 0.02;
 
 PressureImbibition::PressureImbibition(PoreNetwork network, const ImbibitionParameters& params, MPI_Comm comm)
     : net_(std::move(network)), par_(params), comm_(comm) {
-  const std::size_t nf = net_.faces(), nc = net_.cells();
+  prepare_network();
+  state_.assign(net_.cells(), PoreState::Empty);
+  system_ = std::make_unique<PressureSystem>(comm_, "pressure_", par_.tolerance);
+  reset();
+}
+
+void PressureImbibition::prepare_network() {
+  // Everything the model derives from the network's geometry: conductances, d1 radii, the
+  // hydrostatic reference. Called again whenever the grains (and so the network) move.
+  const std::size_t nf = net_.faces();
   double rmax = 0;
   for (double r : net_.vradius) rmax = std::max(rmax, r);
   point_radius_ = 1e-9 * rmax;
+  grains_ = 0;
+  for (std::uint32_t g : net_.vertex_grain) grains_ = std::max<std::size_t>(grains_, std::size_t(g) + 1);
   g_.assign(nf, 0.0);
   stable_radius_.assign(nf, 0.0);
+  short_throats_ = 0;
+  closed_throats_ = 0;
   for (std::size_t f = 0; f < nf; ++f) {
     const std::size_t a = std::size_t(net_.face_cell[f][0]);
     int k = 0;
@@ -37,9 +52,10 @@ PressureImbibition::PressureImbibition(PoreNetwork network, const ImbibitionPara
     if (k == 4) throw RuntimeFailure("pore network: face " + std::to_string(f) + " is not among its cell's faces");
     stable_radius_[f] = d1_radius(cell_throat(a, k, false));
     if (net_.face_cell[f][1] == kNoCell) continue;
-    if (!(net_.r_eff[f] > 0))
-      throw RuntimeFailure("pore network: throat " + std::to_string(f) + " has no open area (r_eff = " +
-                           std::to_string(net_.r_eff[f]) + "); overlapping grains?");
+    if (!(net_.r_eff[f] > 0)) {  // three grains overlapping across the whole throat: no flow
+      ++closed_throats_;
+      continue;
+    }
     g_[f] = pores::conductance(net_.r_eff[f], par_.viscosity, flow_length(f));
   }
   // Hydrostatic reference: the entry layer's outer edge (outermost grain centre on the entry side).
@@ -50,9 +66,15 @@ PressureImbibition::PressureImbibition(PoreNetwork network, const ImbibitionPara
   }
   z_edge_ = z_edge;
   phi_reservoir_ = par_.reservoir_pressure - par_.liquid_density * par_.gravity.z * z_edge;
-  state_.assign(nc, PoreState::Empty);
-  system_ = std::make_unique<PressureSystem>(comm_, "pressure_", par_.tolerance);
-  reset();
+}
+
+bool PressureImbibition::entry_cell(std::size_t c) const {
+  for (std::uint32_t v : net_.cell_vertex[c]) {
+    if (net_.vertex_kind[v] == VertexKind::WallMirror || net_.vertex_kind[v] == VertexKind::WallFoot) continue;
+    const double depth = par_.entry_top ? z_edge_ - net_.vz[v] : net_.vz[v] - z_edge_;
+    if (depth <= par_.entry_depth) return true;
+  }
+  return false;
 }
 
 double PressureImbibition::flow_length(std::size_t f) {
@@ -123,18 +145,11 @@ void PressureImbibition::reset() {
   pressure_.assign(nc, 0.0);
   content_.assign(nc, 0.0);
   inflow_ = 0;
-  for (std::size_t c = 0; c < nc; ++c) {
-    bool entry = false;
-    for (std::uint32_t v : net_.cell_vertex[c]) {
-      if (net_.vertex_kind[v] == VertexKind::WallMirror || net_.vertex_kind[v] == VertexKind::WallFoot) continue;
-      const double depth = par_.entry_top ? z_edge_ - net_.vz[v] : net_.vz[v] - z_edge_;
-      if (depth <= par_.entry_depth) entry = true;
-    }
-    if (entry) {
+  for (std::size_t c = 0; c < nc; ++c)
+    if (entry_cell(c)) {
       state_[c] = PoreState::Reservoir;
       pressure_[c] = phi_reservoir_ + potential_offset(c);
     }
-  }
 }
 
 double PressureImbibition::potential_offset(std::size_t c) const {
@@ -151,7 +166,10 @@ bool PressureImbibition::has_meniscus_face(std::size_t c) const {
 }
 
 std::int64_t PressureImbibition::neighbour(std::size_t c, int k) const {
-  const auto fc = net_.face_cell[net_.cell_face[c][k]];
+  // A throat closed by overlapping grains (no conductance) separates its cells like a wall.
+  const std::uint32_t f = net_.cell_face[c][k];
+  if (g_[f] == 0) return kNoCell;
+  const auto fc = net_.face_cell[f];
   return fc[0] == std::int64_t(c) ? fc[1] : fc[0];
 }
 
@@ -269,7 +287,7 @@ void PressureImbibition::solve_pressures(double dt) {
       for (std::uint32_t f : net_.cell_face[c]) {
         const auto fc = net_.face_cell[f];
         const std::int64_t other = fc[0] == std::int64_t(c) ? fc[1] : fc[0];
-        if (other == kNoCell || !flows(std::size_t(other))) continue;
+        if (other == kNoCell || g_[f] == 0 || !flows(std::size_t(other))) continue;
         Coupling k;
         k.row = u;
         k.g = g_[f];
@@ -505,7 +523,7 @@ std::vector<double> PressureImbibition::meniscus_radius() const {
   std::vector<double> r(net_.faces(), 0.0);
   for (std::size_t f = 0; f < net_.faces(); ++f) {
     const auto fc = net_.face_cell[f];
-    if (fc[1] == kNoCell) continue;
+    if (fc[1] == kNoCell || g_[f] == 0) continue;
     const std::size_t a = std::size_t(fc[0]), b = std::size_t(fc[1]);
     const bool la = state_[a] == PoreState::Saturated || state_[a] == PoreState::Reservoir;
     const bool lb = state_[b] == PoreState::Saturated || state_[b] == PoreState::Reservoir;
@@ -547,6 +565,172 @@ void PressureImbibition::restore(const std::vector<PoreState>& state, const std:
   content_ = content;
   pressure_ = pressure;
   inflow_ = inflow;
+}
+
+// ---- moving grains -------------------------------------------------------------------------
+
+DelaunayCheck PressureImbibition::move_grains(std::span<const Vec3> displacement, std::array<bool, 3> wall_axis,
+                                              double tolerance) {
+  if (displacement.size() < grains_)
+    throw RuntimeFailure("pressure model: " + std::to_string(displacement.size()) + " grain displacements for " +
+                         std::to_string(grains_) + " grains");
+  displace_vertices(net_, displacement, wall_axis);
+  compute_geometry(net_);
+  const DelaunayCheck check = check_delaunay(net_, tolerance);
+  if (!check.holds()) return check;  // the caller adopts a rebuilt network (prepared there)
+  prepare_network();
+  for (std::size_t c = 0; c < net_.cells(); ++c)
+    if (state_[c] == PoreState::Reservoir) pressure_[c] = phi_reservoir_ + potential_offset(c);
+  return check;
+}
+
+void PressureImbibition::adopt_network(PoreNetwork rebuilt, const Domain& domain) {
+  const PoreNetwork old = std::move(net_);
+  const std::vector<PoreState> old_state = std::move(state_);
+  const std::vector<double> old_content = std::move(content_), old_pressure = std::move(pressure_);
+  net_ = std::move(rebuilt);
+  prepare_network();
+  carry_liquid(old, old_state, old_content, old_pressure, domain);
+  ++report_.rebuilds;
+}
+
+void PressureImbibition::carry_liquid(const PoreNetwork& old, const std::vector<PoreState>& old_state,
+                                      const std::vector<double>& old_content, const std::vector<double>& old_pressure,
+                                      const Domain& domain) {
+  if (old_state.size() != old.cells() || old_content.size() != old.cells() || old_pressure.size() != old.cells())
+    throw InputError("pore liquid: " + std::to_string(old_state.size()) + " cell states for a network of " +
+                     std::to_string(old.cells()) + " cells");
+  const std::size_t nc = net_.cells();
+  state_.assign(nc, PoreState::Empty);
+  content_.assign(nc, 0.0);
+  pressure_.assign(nc, 0.0);
+  blocked_.assign(nc, 0);
+  std::vector<char> reservoir(nc, 0), got_full(nc, 0), got_pressure(nc, 0);
+  for (std::size_t c = 0; c < nc; ++c) reservoir[c] = entry_cell(c);
+  const CellLocator locator(net_, domain);
+  constexpr double kPart = 0.2;  // five sample points per old cell
+  std::vector<char> seen(nc, 0);        // holds a sample point of some old cell
+  std::vector<char> got_liquid(nc, 0);  // ... of a liquid one (a Filling cell's content may be <= 0)
+  for (std::size_t c = 0; c < old.cells(); ++c) {
+    const bool was_empty = old_state[c] == PoreState::Empty;
+    const bool was_reservoir = old_state[c] == PoreState::Reservoir;
+    // liquid the old cell held; a reservoir cell counts as full (its liquid is the reservoir's)
+    const double amount = was_empty ? 0.0 : was_reservoir ? old.pore_volume[c] : old_content[c];
+    const Vec3 centroid = cell_centroid(old, c);
+    for (int s = 0; s < 5; ++s) {
+      Vec3 x = s == 0 ? centroid : 0.5 * (centroid + old.vertex(old.cell_vertex[c][s - 1]));
+      for (int a = 0; a < 3; ++a) x[a] = domain.wrap(a, x[a]);
+      const std::uint32_t m = locator.locate(x);
+      seen[m] = 1;
+      if (was_empty) continue;
+      const double part = kPart * amount;
+      if (reservoir[m]) {
+        if (!was_reservoir) inflow_ -= part;  // back into the reservoir
+        continue;
+      }
+      content_[m] += part;
+      got_liquid[m] = 1;
+      if (was_reservoir) inflow_ += part;
+      if (old_state[c] == PoreState::Saturated || was_reservoir) got_full[m] = 1;
+      if (!got_pressure[m] && old_state[c] != PoreState::Filling) pressure_[m] = old_pressure[c], got_pressure[m] = 1;
+    }
+  }
+  for (std::size_t c = 0; c < nc; ++c) {
+    if (reservoir[c]) {
+      state_[c] = PoreState::Reservoir;
+      pressure_[c] = phi_reservoir_ + potential_offset(c);
+      content_[c] = 0;
+    } else if (got_liquid[c]) {
+      state_[c] = got_full[c] && content_[c] >= (1 - kRefillMargin) * net_.pore_volume[c] ? PoreState::Saturated
+                                                                                          : PoreState::Filling;
+    }
+  }
+  // A new cell that holds no sample point of any old cell but lies inside the liquid (every
+  // neighbour liquid) is a piece of the old liquid body cut differently, not trapped gas (an old
+  // Empty cell's point would have marked it): it is saturated, and its deficit is drawn from its
+  // neighbours by the next solve's source term.
+  for (std::size_t c = 0; c < nc; ++c) {
+    if (state_[c] != PoreState::Empty || seen[c]) continue;
+    bool inside = true;
+    double p = 0;
+    int liquid = 0;
+    for (int k = 0; k < 4 && inside; ++k) {
+      const std::int64_t o = neighbour(c, k);
+      if (o == kNoCell || !(state_[std::size_t(o)] == PoreState::Saturated || state_[std::size_t(o)] == PoreState::Reservoir))
+        inside = false;
+      else p += pressure_[std::size_t(o)], ++liquid;
+    }
+    if (inside && liquid == 4) state_[c] = PoreState::Saturated, pressure_[c] = 0.25 * p;
+  }
+  for (std::size_t c = 0; c < nc; ++c)
+    if (state_[c] == PoreState::Filling) pressure_[c] = filling_pressure(c, lowest_stable_radius(c));
+}
+
+void PressureImbibition::grain_forces(std::vector<double>& force) const {
+  force.assign(3 * grains_, 0.0);
+  auto add = [&](std::uint32_t v, Vec3 f) {
+    const std::size_t g = net_.vertex_grain[v];
+    force[3 * g] += f.x, force[3 * g + 1] += f.y, force[3 * g + 2] += f.z;
+  };
+  for (std::size_t c = 0; c < net_.cells(); ++c) {
+    if (state_[c] == PoreState::Empty) continue;
+    // A pore being filled wets its grains in proportion to its content.
+    const double wet = state_[c] == PoreState::Filling
+                           ? std::clamp(content_[c] / net_.pore_volume[c], 0.0, 1.0)
+                           : 1.0;
+    const auto& cv = net_.cell_vertex[c];
+    for (int k = 0; k < 4; ++k) {
+      if (net_.vertex_kind[cv[k]] == VertexKind::WallFoot) continue;  // the wall's, not a grain's
+      const double R = net_.vradius[cv[k]];
+      const Vec3 S = cone_patch_vector_area(net_.vertex(cv[k]), net_.vertex(cv[(k + 1) % 4]),
+                                            net_.vertex(cv[(k + 2) % 4]), net_.vertex(cv[(k + 3) % 4]));
+      add(cv[k], (-pressure_[c] * wet * R * R) * S);
+    }
+  }
+  // Menisci: in the throats between a front cell and an Empty one.
+  for (std::size_t c = 0; c < net_.cells(); ++c) {
+    if (state_[c] != PoreState::Empty) continue;
+    for (int k = 0; k < 4; ++k) {
+      const std::int64_t o = neighbour(c, k);
+      if (o == kNoCell) continue;
+      const std::size_t a = std::size_t(o);
+      if (state_[a] != PoreState::Saturated && state_[a] != PoreState::Reservoir) continue;
+      const double r = front_radius(a);
+      if (!std::isfinite(r)) continue;
+      const Throat t = cell_throat(c, k, true);
+      const Meniscus m = place_meniscus(t, r, par_.contact_angle);
+      if (!m.exists) continue;
+      const std::array<Vec3, 3> f = meniscus_grain_forces(t, m.axis_point, pressure_[a]);
+      const auto& cv = net_.cell_vertex[c];
+      int j = 0;
+      for (int q = 0; q < 4; ++q) {
+        if (q == k) continue;
+        if (net_.vertex_kind[cv[q]] != VertexKind::WallFoot) add(cv[q], f[j]);
+        ++j;
+      }
+    }
+  }
+}
+
+void PressureImbibition::save(PoreLiquidSnapshot& s, bool with_network) const {
+  s.has_network = with_network;
+  if (with_network) s.network = net_;
+  s.state = state_;
+  s.content = content_;
+  s.pressure = pressure_;
+  s.inflow = inflow_;
+}
+
+void PressureImbibition::restore(const PoreLiquidSnapshot& s) {
+  if (s.has_network) {
+    net_ = s.network;
+    prepare_network();
+    blocked_.assign(net_.cells(), 0);
+  }
+  state_ = s.state;
+  content_ = s.content;
+  pressure_ = s.pressure;
+  inflow_ = s.inflow;
 }
 
 }  // namespace wetcd::pores

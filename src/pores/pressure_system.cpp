@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -19,6 +20,31 @@ void petsc_check(PetscErrorCode code, const char* call) {
 double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
+
+double process_cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
+// BoomerAMG settings for the Delaunay cell graph (docs/PRESSURE_SOLVER.md has the measurements).
+// They replace PETSc's hypre defaults (Falgout coarsening, classical interpolation, no truncation)
+// only where the options database does not name the option itself (with the solver's prefix).
+struct OptionDefault {
+  const char* name;  // without the leading '-' and the prefix
+  const char* value;
+  const char* overridden_by = nullptr;  // another option that, when given, sets this one too
+};
+constexpr OptionDefault kBoomerAmgDefaults[] = {
+    {"pc_hypre_boomeramg_coarsen_type", "HMIS"},
+    {"pc_hypre_boomeramg_interp_type", "ext+i"},
+    {"pc_hypre_boomeramg_P_max", "4"},
+    {"pc_hypre_boomeramg_strong_threshold", "0.5"},
+    // forward hybrid Gauss-Seidel down, backward up: the V-cycle stays symmetric (CG needs that)
+    // at half the smoothing cost of a symmetric sweep on each side
+    {"pc_hypre_boomeramg_relax_type_down", "SOR/Jacobi", "pc_hypre_boomeramg_relax_type_all"},
+    {"pc_hypre_boomeramg_relax_type_up", "backward-SOR/Jacobi", "pc_hypre_boomeramg_relax_type_all"},
+};
 
 PetscLogStage log_stage(const char* name) {
   PetscLogStage id = -1;
@@ -252,7 +278,23 @@ void PressureSystem::configure_solver() {
   WETCD_PETSC(KSPGetPC(ksp, &pc));
   WETCD_PETSC(PCSetType(pc, PCHYPRE));
   WETCD_PETSC(PCHYPRESetType(pc, "boomeramg"));
-  WETCD_PETSC(KSPSetFromOptions(ksp));
+  // The BoomerAMG defaults go into the options database for KSPSetFromOptions only, and are taken
+  // out again afterwards: what the user set is left alone, nothing of ours stays behind (it would
+  // reach other solvers with the same prefix, or be reported unused under another preconditioner).
+  std::vector<std::string> inserted;
+  for (const OptionDefault& d : kBoomerAmgDefaults) {
+    PetscBool given = PETSC_FALSE, overridden = PETSC_FALSE;
+    const std::string name = "-" + prefix_ + d.name;
+    WETCD_PETSC(PetscOptionsHasName(nullptr, nullptr, name.c_str(), &given));
+    if (d.overridden_by)
+      WETCD_PETSC(PetscOptionsHasName(nullptr, nullptr, ("-" + prefix_ + d.overridden_by).c_str(), &overridden));
+    if (given || overridden) continue;
+    WETCD_PETSC(PetscOptionsSetValue(nullptr, name.c_str(), d.value));
+    inserted.push_back(name);
+  }
+  const PetscErrorCode from_options = KSPSetFromOptions(ksp);
+  for (const std::string& name : inserted) PetscOptionsClearValue(nullptr, name.c_str());
+  WETCD_PETSC(from_options);
 }
 
 PressureSolveResult PressureSystem::solve(std::span<double> pressures_owned) {
@@ -269,16 +311,20 @@ PressureSolveResult PressureSystem::solve(std::span<double> pressures_owned) {
   WETCD_PETSC(VecRestoreArray(x, &xs));
 
   auto t0 = std::chrono::steady_clock::now();
+  double cpu0 = process_cpu_seconds();
   {
     const StageScope stage(setup_stage_);
     WETCD_PETSC(KSPSetUp(ksp_.get()));
   }
   result.setup_seconds = seconds_since(t0);
+  result.setup_cpu_seconds = process_cpu_seconds() - cpu0;
 
   const StageScope stage(solve_stage_);
   t0 = std::chrono::steady_clock::now();
+  cpu0 = process_cpu_seconds();
   WETCD_PETSC(KSPSolve(ksp_.get(), b, x));
   result.solve_seconds = seconds_since(t0);
+  result.solve_cpu_seconds = process_cpu_seconds() - cpu0;
   PetscInt iterations = 0;
   WETCD_PETSC(KSPGetIterationNumber(ksp_.get(), &iterations));
   WETCD_PETSC(KSPGetConvergedReason(ksp_.get(), &result.reason));
@@ -289,10 +335,13 @@ PressureSolveResult PressureSystem::solve(std::span<double> pressures_owned) {
   WETCD_PETSC(VecNorm(r, NORM_2, &result.residual_norm));
   WETCD_PETSC(VecNorm(b, NORM_2, &result.rhs_norm));
 
-  double times[2] = {result.setup_seconds, result.solve_seconds};  // the slowest rank's
-  MPI_Allreduce(MPI_IN_PLACE, times, 2, MPI_DOUBLE, MPI_MAX, comm_);
+  double times[4] = {result.setup_seconds, result.solve_seconds, result.setup_cpu_seconds,
+                     result.solve_cpu_seconds};  // the slowest rank's
+  MPI_Allreduce(MPI_IN_PLACE, times, 4, MPI_DOUBLE, MPI_MAX, comm_);
   result.setup_seconds = times[0];
   result.solve_seconds = times[1];
+  result.setup_cpu_seconds = times[2];
+  result.solve_cpu_seconds = times[3];
   if (result.reason < 0)
     throw RuntimeFailure(std::string("pressure solve diverged: KSP_") + KSPConvergedReasons[result.reason] +
                          " after " + std::to_string(result.iterations) + " iterations, ||b - A p|| = " +

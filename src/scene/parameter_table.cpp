@@ -142,6 +142,9 @@ std::vector<Parameter> build_table() {
        "(pressure model; chapter Sec. 3.3.2, best agreement with experiments at 0.15)."},
       {"liquid.pressure_tolerance", VT::Real, "1e-12", "-", B::Positive, false,
        "Relative residual at which the pressure solve (KSP, options prefix -pressure_) stops (pressure model)."},
+      {"liquid.delaunay_tolerance", VT::Real, "1e-6", "-", B::Positive, false,
+       "Moving grains (pressure model): the pore network is rebuilt once a vertex lies inside a neighbouring "
+       "cell's circumsphere by more than this fraction of its squared radius, or a cell turns over."},
       {"liquid.kappa", VT::Real, "0", "length^5/(force time)", B::NonNegativeOrInfinite, false,
        "Inverse flow resistance of the film between the bridges of a grain: 0 no flow; finite: dV_i/dt = kappa "
        "(mean P - P_i) over each grain's bridges (stepped linearly implicit); .inf: all bridges of a connected "
@@ -257,6 +260,10 @@ std::string scene_keys_markdown() {
         "(d1) so that they are filling again, since the previous row |\n"
         "| `liquid_substeps` | - | substeps of the last step (a substep in which a front or filling cell would "
         "change its content by more than a quarter of its pore volume is halved) |\n"
+        "| `network_rebuilds` | - | moving grains: pore networks triangulated anew since the previous row (no "
+        "longer Delaunay, `liquid.delaunay_tolerance`, or a checkpoint written) |\n"
+        "| `liquid_force` | force | moving grains: sum over the grains of the magnitude of the pore liquid's force "
+        "(pore bodies and menisci, docs/PORES.md); 0 with fixed grains |\n"
         "\nSnapshots and checkpoints of pressure scenes hold `/pores` (the network is the same on every rank): "
         "`vertex_position` (V x 3, periodic images and wall feet included), `vertex_grain` (grain id), "
         "`cell_vertex` (C x 4), `cell_volume` (free pore volume), `cell_state` (0 empty, 1 filling, 2 saturated, "

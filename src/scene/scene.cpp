@@ -466,6 +466,8 @@ Scene build(const Context& ctx, YAML::Node root, const std::string& scene_dir) {
   L.drainage_lambda = lq["drainage_lambda"].as<double>();
   L.pressure_tolerance = lq["pressure_tolerance"].as<double>();
   if (!(L.pressure_tolerance < 1)) ctx.fail("liquid.pressure_tolerance", "expected a value in (0, 1)");
+  L.delaunay_tolerance = lq["delaunay_tolerance"].as<double>();
+  if (!(L.delaunay_tolerance < 1)) ctx.fail("liquid.delaunay_tolerance", "expected a value in (0, 1)");
   if (L.model == LiquidSpec::Model::Pressure) {
     if (!lq["reservoir_pressure"]) ctx.fail("liquid.reservoir_pressure", "required by liquid.model: pressure");
     L.reservoir_pressure = lq["reservoir_pressure"].as<double>();

@@ -186,6 +186,13 @@ def _pressure(keys: dict, fixed=True):
     return mutate
 
 
+def _pressure_moving_wall(scene, _tmp):
+    """Moving grains in a pressure scene whose wall moves (the network's wall feet cannot follow)."""
+    scene["particles"]["fixed"] = False
+    scene["walls"][0]["velocity"] = [0, 0, 0.1]
+    scene["liquid"] = {"model": "pressure", "reservoir_pressure": -3.0}
+
+
 def _pressure_without_reservoir(scene, _tmp):
     scene["particles"]["fixed"] = True
     scene["liquid"] = {"model": "pressure"}
@@ -288,7 +295,9 @@ CASES = [
     Case("pressure_reservoir_missing", _pressure_without_reservoir, expect=["'liquid.reservoir_pressure'", "required"]),
     Case("pressure_reservoir_positive", _pressure({"reservoir_pressure": 1.0}),
          expect=["'liquid.reservoir_pressure'", "negative"]),
-    Case("pressure_grains_not_fixed", _pressure({}, fixed=False), expect=["'particles.fixed'"]),
+    Case("pressure_moving_grains_moving_wall", _pressure_moving_wall, expect=["'walls'", "fixed walls", "floor"]),
+    Case("pressure_delaunay_tolerance_one", _pressure({"delaunay_tolerance": 1}),
+         expect=["'liquid.delaunay_tolerance'"]),
     Case("pressure_viscosity_zero", _pressure({"viscosity": 0}), expect=["'liquid.viscosity'"]),
     Case("pressure_entry_side_unknown", _pressure({"entry_side": "left"}), expect=["'liquid.entry_side'", "top"]),
     Case("pressure_tolerance_one", _pressure({"pressure_tolerance": 1}), expect=["'liquid.pressure_tolerance'"]),

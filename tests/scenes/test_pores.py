@@ -257,7 +257,11 @@ def pores_datasets(path):
 
 
 def test_restart_continues_bitwise_and_two_ranks_agree(tmp_path, run_wetcd, wetcd_exe):
-    scene, _ = imbibition_scene(tmp_path / "r.yaml", "restart", steps=40, every=10, checkpoint_every=20)
+    # pressure_tolerance 1e-14: at the default 1e-12 (relative to |b|, which the entry cells'
+    # Dirichlet couplings dominate) the 1- and 2-rank solves differ by up to 4e-7 in liquid volume
+    # (measured; the system's conditioning), at 1e-14 by 1e-12.
+    scene, _ = imbibition_scene(tmp_path / "r.yaml", "restart", steps=40, every=10, checkpoint_every=20,
+                                extra_liquid=", pressure_tolerance: 1e-14")
     scene.write_text(scene.read_text().replace("time: {dt: 1,", "time: {dt: 5,"))
     run_ok(run_wetcd, ["run", scene, "--output", tmp_path / "full"])
     run_ok(run_wetcd, ["run", scene, "--output", tmp_path / "again"])

@@ -662,6 +662,62 @@ TEST(PoreNetworkWalls, NarrowGapWithRepeatedReflections) {
   EXPECT_EQ(distinct_faces(net, d), net.faces());
 }
 
+// vertex_label / vertex_projection (what moving grains need) give every vertex's position from its
+// grain's centre: the wall coordinate where projected, then the copy x + k L (periodic), x + j H
+// (even j) or 2 lo - x + (j + 1) H (odd j) between two walls.
+void check_vertex_labels(const PoreNetwork& net, const Packing& pk, const Domain& d, const std::array<double, 3>& wall_lo,
+                         const std::array<double, 3>& wall_hi) {
+  std::size_t labelled = 0;
+  for (std::size_t v = 0; v < net.vertices(); ++v) {
+    const std::uint32_t g = net.vertex_grain[v];
+    const double c[3] = {pk.x[g], pk.y[g], pk.z[g]};
+    for (int a = 0; a < 3; ++a) {
+      double x = c[a];
+      const int proj = net.vertex_projection[v][a], j = net.vertex_label[v][a];
+      if (proj != 0) x = proj < 0 ? wall_lo[a] : wall_hi[a];
+      if (j != 0) {
+        ++labelled;
+        if (d.periodic[a]) x += j * d.length(a);
+        else {
+          const double h = wall_hi[a] - wall_lo[a];
+          x = (j % 2 == 0) ? x + j * h : 2 * wall_lo[a] - x + (j + 1) * h;
+        }
+      }
+      ASSERT_NEAR(net.vertex(std::uint32_t(v))[a], x, 1e-12) << "vertex " << v << " axis " << a;
+    }
+    ASSERT_EQ(net.vertex_kind[v] == VertexKind::WallFoot,
+              net.vertex_projection[v][0] != 0 || net.vertex_projection[v][1] != 0 || net.vertex_projection[v][2] != 0);
+  }
+  EXPECT_GT(labelled, 0u);
+}
+
+TEST(PoreNetworkWalls, VertexLabelsGiveThePositions) {
+  Domain d;
+  d.lo = {0, 0, 0};
+  d.hi = {5, 4, 1.2};
+  d.periodic = {true, true, false};
+  const Packing pk = random_packing(60, {0, 0, 0.02}, {5, 4, 1.18}, 0.2, 17);
+  TriangulationInput in = input_of(pk, d, 2.5);
+  in.walls = {WallPlane{{0, 0, 0}, {0, 0, 1}}, WallPlane{{0, 0, 1.2}, {0, 0, -1}}};
+  check_vertex_labels(build_pore_network(in), pk, d, {0, 0, 0}, {5, 4, 1.2});
+  Domain box;
+  box.lo = {0, 0, 0};
+  box.hi = {4, 5, 3};
+  const Packing pb = random_packing(200, {0.01, 0.01, 0.01}, {3.99, 4.99, 2.99}, 0.25, 18);
+  TriangulationInput inb = input_of(pb, box, 2.0);
+  inb.walls = {WallPlane{{0, 0, 0}, {1, 0, 0}}, WallPlane{{4, 0, 0}, {-1, 0, 0}},
+               WallPlane{{0, 0, 0}, {0, 1, 0}}, WallPlane{{0, 5, 0}, {0, -1, 0}},
+               WallPlane{{0, 0, 0}, {0, 0, 1}}, WallPlane{{0, 0, 3}, {0, 0, -1}}};
+  const PoreNetwork nb = build_pore_network(inb);
+  std::size_t edge_feet = 0;  // feet on two walls (an edge of the box)
+  for (const auto& p : nb.vertex_projection) edge_feet += (p[0] != 0) + (p[1] != 0) + (p[2] != 0) >= 2;
+  EXPECT_GT(edge_feet, 0u);
+  for (std::size_t v = 0; v < nb.vertices(); ++v)  // no mirrors in a closed box's kept cells
+    if (nb.vertex_kind[v] == VertexKind::WallMirror) ADD_FAILURE() << "mirror vertex " << v;
+  for (std::size_t v = 0; v < nb.vertices(); ++v)
+    for (int a = 0; a < 3; ++a) ASSERT_EQ(nb.vertex_label[v][a], 0);
+}
+
 TEST(PoreNetworkWalls, ClosedBoxOfSixWalls) {
   Domain d;
   d.lo = {0, 0, 0};

@@ -258,7 +258,7 @@ TEST(PressureSystem, ChainMatchesSeriesResistances) {
     cumulative += 1 / g[i];
     if (s.owns(i)) dev = std::max(dev, std::abs(p[i - s.begin] - (p_left - q * cumulative)));
   }
-  // Measured: 1.7e-11 relative on 1 rank, 6.8e-12 on 2 ranks (8 iterations).
+  // Measured: 7.6e-11 relative on 1 rank, 4.8e-11 on 2 ranks (11 iterations).
   EXPECT_LT(max_over_ranks(dev) / std::abs(p_left), 1e-9);
   EXPECT_LE(result.residual_norm, 1e-13 * result.rhs_norm);
 }
@@ -271,7 +271,7 @@ TEST(PressureSystem, RandomGraphMatchesSparseCholesky) {
   wetcd::pores::PressureSolveResult result;
   const std::vector<double> p = solve_graph(g, MPI_COMM_WORLD, 1e-10, &result);
   const double dev = relative_deviation(p, reference_pressures(g), slice_of(g.nodes, MPI_COMM_WORLD));
-  // Measured: 6.0e-10 relative on 1 rank (8 iterations), 1.1e-10 on 2 ranks (9 iterations).
+  // Measured: 5.9e-11 relative on 1 rank, 8.4e-11 on 2 ranks (12 iterations on both).
   EXPECT_LT(dev, 1e-8);
   EXPECT_EQ(result.reason, KSP_CONVERGED_RTOL);
   EXPECT_LE(result.residual_norm, 1e-10 * result.rhs_norm);
@@ -288,7 +288,7 @@ TEST(PressureSystem, InflowEqualsOutflow) {
     const std::vector<double> p = solve_graph(g, MPI_COMM_WORLD);
     const auto [net_out, inflow] = dirichlet_fluxes(g, s, p);
     ASSERT_GT(inflow, 0);
-    // Measured: 1.6e-11 on 1 rank, 1.4e-11 on 2 ranks.
+    // Measured: 2.0e-11 on 1 rank, 9.8e-12 on 2 ranks.
     EXPECT_LT(std::abs(net_out) / inflow, 1e-10);
   }
   std::mt19937_64 rng(3);
@@ -297,7 +297,7 @@ TEST(PressureSystem, InflowEqualsOutflow) {
   for (double& src : g.source) injected += src = 1e-3 * std::uniform_real_distribution<double>(-0.2, 1)(rng);
   const std::vector<double> p = solve_graph(g, MPI_COMM_WORLD);
   const auto [net_out, inflow] = dirichlet_fluxes(g, s, p);
-  // Measured: 1.5e-11 on 1 and on 2 ranks; pressures 3.4e-11 (1 rank), 1.1e-10 (2 ranks) from LDL^T.
+  // Measured: 1.5e-11 on 1 rank, 2.2e-12 on 2; pressures 2.9e-10 (1 rank), 7.9e-11 (2 ranks) from LDL^T.
   EXPECT_LT(std::abs(net_out - injected) / injected, 1e-10);
   EXPECT_LT(relative_deviation(p, reference_pressures(g), s), 1e-8);
 }
@@ -327,7 +327,7 @@ TEST(PressureSystem, WarmStartAndPatternReuse) {
   system.assemble(s.begin, s.count, couplings_of(g, s));
   const auto new_values = system.solve(p);
   EXPECT_TRUE(new_values.pattern_reused);
-  // Measured: 2.1e-10 on 1 rank, 6.2e-11 on 2 ranks (8 and 10 warm-started iterations).
+  // Measured: 6.8e-11 on 1 rank, 1.3e-10 on 2 ranks (11 warm-started iterations on both).
   EXPECT_LT(relative_deviation(p, reference_pressures(g), s), 1e-8);
 
   Graph thinned = g;  // drop every tenth throat
@@ -340,7 +340,7 @@ TEST(PressureSystem, WarmStartAndPatternReuse) {
   system.assemble(s.begin, s.count, couplings_of(g, s));
   const auto rebuilt = system.solve(p);
   EXPECT_FALSE(rebuilt.pattern_reused);
-  // Measured: 1.3e-10 on 1 rank, 3.3e-11 on 2 ranks.
+  // Measured: 5.4e-11 on 1 rank, 2.0e-10 on 2 ranks.
   EXPECT_LT(relative_deviation(p, reference_pressures(g), s), 1e-8);
 }
 
@@ -363,7 +363,7 @@ TEST(PressureSystem, OptionsPrefixSelectsPreconditioner) {
     KSPGetPC(other.ksp(), &pc);
     PetscObjectTypeCompare(reinterpret_cast<PetscObject>(pc), PCHYPRE, &is_hypre);
   }
-  // Measured: 9 iterations with BoomerAMG, 201 with Jacobi (1 and 2 ranks); Jacobi's pressures
+  // Measured: 11 iterations with BoomerAMG, 201 with Jacobi (1 and 2 ranks); Jacobi's pressures
   // 5.1e-10 from LDL^T.
   EXPECT_GT(jacobi.iterations, 3 * amg.iterations);
   EXPECT_TRUE(is_hypre);
@@ -390,7 +390,7 @@ TEST(PressureSystem, PartitionAndNumberingIndependent) {
     scale = std::max(scale, std::abs(alone[perm[i]]));
     if (s.owns(i)) dev = std::max(dev, std::abs(distributed[i - s.begin] - alone[perm[i]]));
   }
-  // Measured: 2.0e-10 on 1 rank, 1.4e-10 on 2 ranks.
+  // Measured: 2.8e-10 on 1 rank, 1.1e-10 on 2 ranks.
   EXPECT_LT(max_over_ranks(dev) / scale, 1e-8);
 }
 

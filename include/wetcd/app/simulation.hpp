@@ -16,7 +16,9 @@
 #include "wetcd/io/xdmf.hpp"
 #include "wetcd/liquid/bridge_law.hpp"
 #include "wetcd/parallel/context.hpp"
+#include "wetcd/app/pressure_stages.hpp"
 #include "wetcd/pores/imbibition.hpp"
+#include "wetcd/pores/triangulation.hpp"
 #include "wetcd/scene/scene.hpp"
 
 namespace wetcd {
@@ -89,10 +91,16 @@ class Simulation {
   void build_pore_liquid();
   void restore_pore_liquid(const io::StateRecord& r);
   void fill_pore_record(io::StateRecord& r) const;  // rank 0's /pores rows
+  // Triangulates the grains at x (slot order) with the scene's domain and walls.
+  pores::PoreNetwork triangulate_grains(std::span<const Vec3> x);
   std::shared_ptr<pores::PressureImbibition> imbibition_;
-  std::vector<std::uint64_t> pore_vertex_id_;  // grain id of each network vertex
+  std::shared_ptr<PoreGrainCoupling> pore_coupling_;  // moving grains only
+  pores::TriangulationInput pore_input_;
+  std::vector<double> pore_slot_x_, pore_slot_y_, pore_slot_z_, pore_slot_radius_;
+  std::vector<std::uint64_t> pore_slot_id_;  // grain id of each grain slot (ascending)
   std::vector<io::PoreXdmfEntry> pore_snapshots_;
   std::uint64_t filled_reported_ = 0, drained_reported_ = 0;
+  std::uint64_t rebuilds_reported_ = 0;
   std::shared_ptr<parallel::Context> ctx_;
   std::vector<io::XdmfEntry> snapshots_;
   std::uint64_t first_step_ = 0;  // of this run (restart step or 0)

@@ -35,6 +35,8 @@ class Communicator {
   // displacements[r] of `all`); no allocation.
   void all_gather(std::span<const double> local, std::span<double> all, const std::vector<int>& counts,
                   const std::vector<int>& displacements) const;
+  // Every rank's `local` value, in rank order, into `all` (size() entries); no allocation.
+  void all_gather(int local, std::span<int> all) const;
 
   // Rank 0's values to every rank.
   template <class T>

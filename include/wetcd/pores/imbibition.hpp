@@ -17,16 +17,23 @@
 // Liquid is moved only between cell contents and the reservoir account, so the liquid volume of
 // the sample changes by exactly the reservoir inflow (to round-off).
 //
-// Ranks: the network is replicated on every rank (fixed grains, built once from the whole
-// packing); the linear system is a distributed PETSc matrix whose rows (the unknown pressures)
+// Moving grains (docs/PORES.md, "Moving grains"): move_grains() carries the network along with
+// the grains and recomputes its coefficients; once it is no longer Delaunay the caller rebuilds
+// it and adopt_network() carries the liquid onto the new cells. grain_forces() gives the
+// liquid's forces on the grains (liquid_forces.hpp) for Contact Dynamics.
+//
+// Ranks: the network is replicated on every rank (built from the whole packing); the linear system is a distributed PETSc matrix whose rows (the unknown pressures)
 // are split into contiguous ranges, and the solved pressures are gathered back to every rank.
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include <mpi.h>
 
+#include "wetcd/core/domain.hpp"
 #include "wetcd/core/vec3.hpp"
+#include "wetcd/pores/network_motion.hpp"
 #include "wetcd/pores/meniscus.hpp"
 #include "wetcd/pores/pore_network.hpp"
 #include "wetcd/pores/pressure_system.hpp"
@@ -52,6 +59,16 @@ struct ImbibitionReport {
   int substeps = 0;             // of the last step
   int pressure_iterations = 0;  // summed over the last step's solves
   std::uint64_t filled = 0, drained = 0;  // this run
+  std::uint64_t rebuilds = 0;             // networks adopted after the grains moved, this run
+};
+
+// What a step may change, kept to put it back when the step fails.
+struct PoreLiquidSnapshot {
+  bool has_network = false;  // set when the grains move (the network then changes too)
+  PoreNetwork network;
+  std::vector<PoreState> state;
+  std::vector<double> content, pressure;
+  double inflow = 0;
 };
 
 class PressureImbibition {
@@ -76,6 +93,31 @@ class PressureImbibition {
   const ImbibitionReport& report() const { return report_; }
   // Throats whose cell centres (nearly) coincide, given the centroid path length instead.
   std::uint64_t short_throats() const { return short_throats_; }
+  // Throats closed by overlapping grains (no flow through them).
+  std::uint64_t closed_throats() const { return closed_throats_; }
+  std::size_t grains() const { return grains_; }  // grain slots the network's vertices refer to
+
+  // ---- moving grains
+  // The grains moved by `displacement` (per grain slot, the minimum periodic image): the
+  // network's vertices follow, its geometry and coefficients are recomputed, the reservoir
+  // cells take their new hydrostatic pressure. Returns the Delaunay test of the moved network;
+  // where it fails the coefficients are left to adopt_network(), which must follow before step().
+  DelaunayCheck move_grains(std::span<const Vec3> displacement, std::array<bool, 3> wall_axis, double tolerance);
+  // Replaces the network by `rebuilt` (the same grains' new triangulation) and carries the
+  // liquid over: each old cell's liquid goes, in five equal parts, to the new cells holding its
+  // centroid and the midpoints between centroid and vertices (periodic images wrapped by
+  // `domain`); the new cells' states follow from what they received (docs/PORES.md).
+  void adopt_network(PoreNetwork rebuilt, const Domain& domain);
+  // The same transfer from another network's liquid onto this one (a restart whose checkpoint
+  // network differs from the one the grains give now). `old` needs its vertex positions,
+  // cell_vertex and pore_volume only. The reservoir account is kept as it is.
+  void carry_liquid(const PoreNetwork& old, const std::vector<PoreState>& state, const std::vector<double>& content,
+                    const std::vector<double>& pressure, const Domain& domain);
+  // Forces of the liquid on the grains (pore bodies and menisci), 3 per grain slot.
+  void grain_forces(std::vector<double>& force) const;
+  void save(PoreLiquidSnapshot& s, bool with_network) const;
+  void restore(const PoreLiquidSnapshot& s);
+
   // Initial state: Reservoir cells at the entry, everything else Empty.
   void reset();
   // Restores a saved state (restart); sizes must match the network.
@@ -85,6 +127,8 @@ class PressureImbibition {
  private:
   // The face of cell c opposite its vertex k, in c's frame, with the gas in c or across the face.
   Throat cell_throat(std::size_t c, int k, bool gas_in_c) const;
+  void prepare_network();
+  bool entry_cell(std::size_t c) const;  // within entry_depth of the entry edge
   double d1_radius(const Throat& t) const;       // smallest r_men that d1 does not drain
   double sphere_radius(std::uint32_t v) const;   // vertex radius as the menisci see it
   double flow_length(std::size_t f);  // l_ij with the degenerate-centre fallback
@@ -114,7 +158,8 @@ class PressureImbibition {
   std::vector<double> pressure_, content_;
   double inflow_ = 0, phi_reservoir_ = 0, z_edge_ = 0, point_radius_ = 0;
   ImbibitionReport report_;
-  std::uint64_t short_throats_ = 0;
+  std::uint64_t short_throats_ = 0, closed_throats_ = 0;
+  std::size_t grains_ = 0;
   std::unique_ptr<PressureSystem> system_;
   // scratch of the linear system, reused
   std::vector<std::int64_t> unknown_index_;

@@ -22,7 +22,8 @@ enum class VertexKind : std::uint8_t { Grain = 0, PeriodicImage = 1, WallMirror 
 // Cell flags (bit set).
 enum CellFlag : std::uint8_t {
   kWallAdjacent = 1,    // one vertex at least is a wall foot (the cell touches a wall)
-  kLocallyOwned = 2,    // this rank owns the cell (on one rank: every kept cell)
+  kLocallyOwned = 2,    // this rank built the cell (build_pore_network(in, comm); on one rank:
+                        // every cell; every rank holds the whole network)
   kBoundaryBottom = 4,  // touches the lowest layer along the front axis (entry or exit cells)
   kBoundaryTop = 8,     // touches the highest layer along the front axis
 };
@@ -36,8 +37,16 @@ struct PoreNetwork {
   std::vector<double> vx, vy, vz;  // vertex position (image or mirror positions included)
   std::vector<double> vradius;     // sphere radius at the vertex (= the grain's radius; 0 at a
                                    // wall foot)
+  // How the vertex derives from its grain's centre, per axis (what moving grains need):
+  // vertex_label[v][a] is the copy along axis a: on a periodic axis the image index k
+  // (x + k L), on an axis closed by walls the reflection index j (even j: x + j H, odd j:
+  // mirrored, 2 lo - x + (j + 1) H; one wall: -1 / +1 mirrored across the lower / upper wall),
+  // 0 on the grain itself. vertex_projection[v][a] is -1 / +1 where the vertex is the grain's
+  // foot on the lower / upper wall of axis a (the coordinate is then the wall's), 0 elsewhere.
+  std::vector<std::array<std::int8_t, 3>> vertex_label;
+  std::vector<std::array<std::int8_t, 3>> vertex_projection;
 
-  // --- cells (pore bodies), all kept cells of this rank
+  // --- cells (pore bodies), every kept cell of the network (on every rank)
   std::vector<std::array<std::uint32_t, 4>> cell_vertex;  // vertex indices, positively oriented
   // cell_face[c][k]: the face opposite vertex k of cell c (index into the face arrays)
   std::vector<std::array<std::uint32_t, 4>> cell_face;

@@ -1,7 +1,7 @@
 #pragma once
 // The linear pressure system of the saturated pores (chapter Sec. 3.4, Eq. 9-12), distributed
-// over the ranks and solved by PETSc: CG preconditioned by BoomerAMG (hypre) unless the options
-// database says otherwise (docs/PRESSURE_SOLVER.md).
+// over the ranks and solved by PETSc: CG preconditioned by BoomerAMG (hypre, with settings for
+// 3-D cell graphs) unless the options database says otherwise (docs/PRESSURE_SOLVER.md).
 //
 // Unknowns are the pressures p_i of saturated cells whose pressure is not fixed. The flux through
 // throat ij is q_ij = g_ij (p_i - p_j); every unknown cell balances its fluxes against its source,
@@ -79,6 +79,10 @@ struct PressureSolveResult {
   double assemble_seconds = 0;  // of the last assemble()
   double setup_seconds = 0;     // KSPSetUp: preconditioner (AMG hierarchy) construction
   double solve_seconds = 0;     // KSPSolve
+  // The same two as CPU time of this process (the slowest rank's): less sensitive to other jobs
+  // on the cores than the wall times above, which they do not replace.
+  double setup_cpu_seconds = 0;
+  double solve_cpu_seconds = 0;
   bool pattern_reused = false;  // the last assemble() kept the matrix and solver objects
 };
 

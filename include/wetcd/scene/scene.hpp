@@ -68,6 +68,7 @@ struct LiquidSpec {
   double entry_depth = 0;    // length; resolved to the largest radius when not given
   double drainage_lambda = 0.15;
   double pressure_tolerance = 1e-12;
+  double delaunay_tolerance = 1e-6;  // moving grains: rebuild trigger (relative circumsphere excess)
 };
 
 struct Scene {
