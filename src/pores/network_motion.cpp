@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "wetcd/pores/pore_geometry.hpp"
+
 namespace wetcd::pores {
 
 namespace {
@@ -16,12 +18,6 @@ Vec3 circumcentre(Vec3 p0, Vec3 p1, Vec3 p2, Vec3 p3) {
   const double det2 = 2 * dot(e1, cross(e2, e3));
   const Vec3 num = dot(e1, e1) * cross(e2, e3) + dot(e2, e2) * cross(e3, e1) + dot(e3, e3) * cross(e1, e2);
   return p0 + (1.0 / det2) * num;
-}
-
-int local_index(const PoreNetwork& net, std::size_t c, std::size_t f) {
-  for (int k = 0; k < 4; ++k)
-    if (net.cell_face[c][k] == f) return k;
-  return -1;
 }
 
 }  // namespace
@@ -51,17 +47,11 @@ DelaunayCheck check_delaunay(const PoreNetwork& net, double tolerance) {
     const auto fc = net.face_cell[f];
     if (fc[1] == kNoCell) continue;
     const std::size_t a = std::size_t(fc[0]), b = std::size_t(fc[1]);
-    const int ka = local_index(net, a, f), kb = local_index(net, b, f);
-    if (ka < 0 || kb < 0) continue;
+    const FaceSides sides = face_sides(net, f);
+    if (sides.ka < 0 || sides.kb < 0) continue;
     const auto& va = net.cell_vertex[a];
     const auto& vb = net.cell_vertex[b];
-    // The face's centroid in a's copy and in b's: their difference is the periodic shift.
-    Vec3 face_a{}, face_b{};
-    for (int m = 0; m < 4; ++m) {
-      if (m != ka) face_a = face_a + (1.0 / 3.0) * net.vertex(va[m]);
-      if (m != kb) face_b = face_b + (1.0 / 3.0) * net.vertex(vb[m]);
-    }
-    const Vec3 q = net.vertex(vb[kb]) + (face_a - face_b);
+    const Vec3 q = net.vertex(vb[sides.kb]) + sides.shift;  // b's far vertex next to a
     const Vec3 cc = circumcentre(net.vertex(va[0]), net.vertex(va[1]), net.vertex(va[2]), net.vertex(va[3]));
     const Vec3 r0 = net.vertex(va[0]) - cc, rq = q - cc;
     const double R2 = dot(r0, r0);

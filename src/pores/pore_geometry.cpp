@@ -236,6 +236,27 @@ Vec3 cell_centre(const std::array<Vec3, 4>& p) {
   return best;
 }
 
+FaceSides face_sides(const PoreNetwork& net, std::size_t f) {
+  FaceSides out;
+  const std::int64_t a = net.face_cell[f][0], b = net.face_cell[f][1];
+  for (int k = 0; k < 4 && out.ka < 0; ++k)
+    if (net.cell_face[std::size_t(a)][k] == f) out.ka = k;
+  if (b == kNoCell) return out;
+  for (int k = 0; k < 4; ++k)
+    if (net.cell_face[std::size_t(b)][k] == f && !(a == b && k == out.ka)) {
+      out.kb = k;
+      break;
+    }
+  auto centroid = [&](std::size_t cell, int opposite) {
+    Vec3 sum{};
+    for (int k = 0; k < 4; ++k)
+      if (k != opposite) sum = sum + net.vertex(net.cell_vertex[cell][k]);
+    return (1.0 / 3.0) * sum;
+  };
+  out.shift = centroid(std::size_t(a), out.ka) - centroid(std::size_t(b), out.kb);
+  return out;
+}
+
 void compute_geometry(PoreNetwork& net) {
   const std::size_t cells = net.cells(), faces = net.faces();
   net.cell_volume.resize(cells);
@@ -267,12 +288,6 @@ void compute_geometry(PoreNetwork& net) {
   net.length.resize(faces);
   net.rc_fallback.resize(faces);
   net.closed_throats = 0;
-  auto face_centroid = [&](std::size_t cell, int opposite) {
-    Vec3 sum{};
-    for (int k = 0; k < 4; ++k)
-      if (k != opposite) sum = sum + net.vertex(net.cell_vertex[cell][k]);
-    return (1.0 / 3.0) * sum;
-  };
   for (std::size_t f = 0; f < faces; ++f) {
     std::array<Vec3, 3> p;
     std::array<double, 3> r;
@@ -300,18 +315,8 @@ void compute_geometry(PoreNetwork& net) {
       net.length[f] = 0;
       continue;
     }
-    // The neighbour may sit across a periodic face: its copy of the throat differs from a's by a
-    // lattice translation, the difference of the two copies' centroids.
-    int ka = -1, kb = -1;
-    for (int k = 0; k < 4 && ka < 0; ++k)
-      if (net.cell_face[a][k] == f) ka = k;
-    for (int k = 0; k < 4; ++k)
-      if (net.cell_face[b][k] == f && !(a == b && k == ka)) {
-        kb = k;
-        break;
-      }
-    const Vec3 shift = face_centroid(a, ka) - face_centroid(b, kb);
-    net.length[f] = norm(net.centre(a) - (net.centre(b) + shift));
+    // The neighbour may sit across a periodic face (face_sides: the lattice shift between copies).
+    net.length[f] = norm(net.centre(a) - (net.centre(b) + face_sides(net, f).shift));
   }
 }
 

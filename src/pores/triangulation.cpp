@@ -1170,12 +1170,6 @@ class Builder {
   void face_geometry(PoreNetwork& net, const std::vector<std::uint32_t>& order, const std::vector<int>& rank_of) {
     const std::size_t faces = net.faces();
     auto face_owner = [&](std::size_t f) { return rank_of[order[std::size_t(net.face_cell[f][0])]]; };
-    auto face_centroid = [&](std::size_t cell, int opposite) {
-      Vec3 sum{};
-      for (int k = 0; k < 4; ++k)
-        if (k != opposite) sum = sum + net.vertex(net.cell_vertex[cell][k]);
-      return (1.0 / 3.0) * sum;
-    };
     constexpr int kFields = 7;
     std::vector<std::array<double, kFields>> mine;
     for (std::size_t f = 0; f < faces; ++f) {
@@ -1198,18 +1192,8 @@ class Builder {
       g[4] = 0.5 * (g[2] + g[3]);
       const std::int64_t a = net.face_cell[f][0], b = net.face_cell[f][1];
       if (b != kNoCell) {
-        // The neighbour may sit across a periodic face: its copy of the throat differs from a's
-        // by a lattice translation, the difference of the two copies' centroids.
-        int ka = -1, kb = -1;
-        for (int k = 0; k < 4 && ka < 0; ++k)
-          if (net.cell_face[a][k] == f) ka = k;
-        for (int k = 0; k < 4; ++k)
-          if (net.cell_face[b][k] == f && !(a == b && k == ka)) {
-            kb = k;
-            break;
-          }
-        const Vec3 shift = face_centroid(a, ka) - face_centroid(b, kb);
-        g[5] = norm(net.centre(a) - (net.centre(b) + shift));
+        // The neighbour may sit across a periodic face (face_sides: the shift between copies).
+        g[5] = norm(net.centre(a) - (net.centre(b) + face_sides(net, f).shift));
       }
       mine.push_back(g);
     }

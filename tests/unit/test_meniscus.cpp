@@ -548,6 +548,27 @@ TEST(MeniscusCriteria, D2CentreReachesFace) {
   }
 }
 
+// (d') In the pressure model d2 needs no check of its own: H = h - r, so wherever d2 fires (h < 0)
+// H < -r < lambda R and d1 fires too. Checked over random throats and radii on both sides of
+// the entry radius (the model's d1 radius is never below the entry radius).
+TEST(MeniscusCriteria, D2ImpliesD1) {
+  std::mt19937_64 rng(77);
+  std::uniform_real_distribution<double> u(0.5, 3.0);
+  int d2_fired = 0;
+  for (int n = 0; n < 800; ++n) {
+    const Throat t = random_throat(rng);
+    const double r_entry = entry_radius(t, 0.0);
+    if (!std::isfinite(r_entry)) continue;
+    const double r = u(rng) * r_entry;
+    const Meniscus m = place_meniscus(t, r, 0.0);
+    if (!drainage_d2_centre_on_face(m).fires) continue;
+    ++d2_fired;
+    EXPECT_TRUE(drainage_d1_thin_meniscus(t, m, 0.15).fires) << "throat " << n << " r/r_entry " << r / r_entry;
+    EXPECT_TRUE(drainage_d1_thin_meniscus(t, m, 0.0).fires);
+  }
+  EXPECT_GT(d2_fired, 100);
+}
+
 // (e) Young-Laplace round trip r -> P -> r over eight decades; P >= 0 has no concave meniscus.
 // Measured: round trip <= 1.3e-16 relative (tolerance 2 ulp).
 TEST(MeniscusLaplace, PressureRoundTrip) {

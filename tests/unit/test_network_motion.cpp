@@ -4,6 +4,7 @@
 #include <petscsys.h>
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 #include <vector>
 
@@ -121,7 +122,8 @@ TEST(LiquidForces, AnImmersedGrainFeelsNoNetPoreBodyForce) {
     worst = std::max(worst, norm(sum[k]) / (4 * kPi));
   }
   EXPECT_GT(inner, 200u);  // 255 of the 400 touch no wall
-  EXPECT_LT(worst, 1e-12);  // measured 3.1e-15 relative to the sphere's 4 pi
+  std::printf("immersed grains: largest |sum S| / 4 pi = %.1e over %zu grains\n", worst, inner);
+  EXPECT_LT(worst, 1e-12);
 }
 
 TEST(LiquidForces, MenisciOfASymmetricThroatPullItsGrainsToTheCentre) {
@@ -238,6 +240,7 @@ TEST(NetworkMotion, AdoptingTheSameNetworkCarriesTheLiquidExactly) {
       worst = std::max(worst, std::abs(content[c] - model.content()[c]) / model.network().pore_volume[c]);
   }
   EXPECT_EQ(changed, 0u);
+  std::printf("same network adopted: largest content change / pore volume = %.1e\n", worst);
   EXPECT_LT(worst, 1e-15);  // five parts of 0.2: round-off only
   EXPECT_NEAR(model.liquid_volume() - model.reservoir_inflow(), volume - inflow, 1e-12 * volume);
 }
@@ -265,7 +268,9 @@ TEST(NetworkMotion, ARebuildAfterMotionConservesTheLiquid) {
   EXPECT_NEAR(moved, before, 1e-13 * model.liquid_volume());  // moving alone moves no liquid
   model.adopt_network(build_pore_network(slab_input(g)), slab());
   const double after = model.liquid_volume() - model.reservoir_inflow();
-  EXPECT_NEAR(after, before, 1e-12 * model.liquid_volume());  // measured 2e-15 relative
+  std::printf("rebuild after random moves: |change of volume - inflow| / volume = %.1e, %llu rebuilds\n",
+              std::abs(after - before) / model.liquid_volume(), (unsigned long long)model.report().rebuilds);
+  EXPECT_NEAR(after, before, 1e-12 * model.liquid_volume());
   for (int s = 0; s < 5; ++s) model.step(0.5);
   EXPECT_NEAR(model.liquid_volume() - model.reservoir_inflow(), before, 1e-11 * model.liquid_volume());
 }

@@ -21,6 +21,16 @@ double throat_inscribed_radius(const std::array<Vec3, 3>& p, const std::array<do
 // The point equidistant from the four centres, projected onto the nearest face if outside.
 Vec3 cell_centre(const std::array<Vec3, 4>& p);
 
+// Face f seen from its two cells: its local index in face_cell[f][0] (ka) and in face_cell[f][1]
+// (kb; a cell beside its own periodic image holds the face twice, kb is then the other index),
+// and the lattice shift that brings the far cell's copy of the face onto the near cell's (the
+// difference of the two copies' centroids; 0 away from periodic faces). kb = -1 on the outside.
+struct FaceSides {
+  int ka = -1, kb = -1;
+  Vec3 shift;
+};
+FaceSides face_sides(const PoreNetwork& net, std::size_t f);
+
 // Fills cell_volume, pore_volume, cx/cy/cz, face_area, free_area, r_c, r_e, r_eff, length,
 // rc_fallback for every cell and face of the network (vertex positions and radii given).
 void compute_geometry(PoreNetwork& net);
