@@ -257,6 +257,46 @@ FaceSides face_sides(const PoreNetwork& net, std::size_t f) {
   return out;
 }
 
+ThroatGeometry throat_geometry(const PoreNetwork& net, std::size_t f) {
+  std::array<Vec3, 3> p;
+  std::array<double, 3> r;
+  for (int k = 0; k < 3; ++k) {
+    const std::uint32_t v = net.face_vertex[f][k];
+    p[k] = net.vertex(v);
+    r[k] = net.vradius[v];
+  }
+  ThroatGeometry g;
+  g.area = triangle_area(p[0], p[1], p[2]);
+  g.free_area = throat_free_area(p, r);
+  g.r_c = throat_inscribed_radius(p, r, g.rc_fallback);
+  // overlapping circles close the throat: r_e = 0 (counted, see docs/PORES.md)
+  g.r_e = g.free_area > 0 ? std::sqrt(g.free_area / kPi) : 0.0;
+  g.r_eff = 0.5 * (g.r_c + g.r_e);
+  const std::int64_t a = net.face_cell[f][0], b = net.face_cell[f][1];
+  // The neighbour may sit across a periodic face (face_sides: the lattice shift between copies).
+  if (b != kNoCell) g.length = norm(net.centre(std::size_t(a)) - (net.centre(std::size_t(b)) + face_sides(net, f).shift));
+  return g;
+}
+
+void resize_throat_arrays(PoreNetwork& net) {
+  const std::size_t faces = net.faces();
+  for (std::vector<double>* v : {&net.face_area, &net.free_area, &net.r_c, &net.r_e, &net.r_eff, &net.length})
+    v->resize(faces);
+  net.rc_fallback.resize(faces);
+  net.closed_throats = 0;
+}
+
+void set_throat_geometry(PoreNetwork& net, std::size_t f, const ThroatGeometry& g) {
+  net.face_area[f] = g.area;
+  net.free_area[f] = g.free_area;
+  net.r_c[f] = g.r_c;
+  net.r_e[f] = g.r_e;
+  net.r_eff[f] = g.r_eff;
+  net.length[f] = g.length;
+  net.rc_fallback[f] = g.rc_fallback ? 1 : 0;
+  if (!(g.free_area > 0)) ++net.closed_throats;
+}
+
 void compute_geometry(PoreNetwork& net) {
   const std::size_t cells = net.cells(), faces = net.faces();
   net.cell_volume.resize(cells);
@@ -280,44 +320,8 @@ void compute_geometry(PoreNetwork& net) {
     net.cz[c] = centre.z;
   }
 
-  net.face_area.resize(faces);
-  net.free_area.resize(faces);
-  net.r_c.resize(faces);
-  net.r_e.resize(faces);
-  net.r_eff.resize(faces);
-  net.length.resize(faces);
-  net.rc_fallback.resize(faces);
-  net.closed_throats = 0;
-  for (std::size_t f = 0; f < faces; ++f) {
-    std::array<Vec3, 3> p;
-    std::array<double, 3> r;
-    for (int k = 0; k < 3; ++k) {
-      const std::uint32_t v = net.face_vertex[f][k];
-      p[k] = net.vertex(v);
-      r[k] = net.vradius[v];
-    }
-    net.face_area[f] = triangle_area(p[0], p[1], p[2]);
-    const double free_area = throat_free_area(p, r);
-    net.free_area[f] = free_area;
-    bool fallback = false;
-    net.r_c[f] = throat_inscribed_radius(p, r, fallback);
-    net.rc_fallback[f] = fallback ? 1 : 0;
-    if (free_area > 0) {
-      net.r_e[f] = std::sqrt(free_area / kPi);
-    } else {
-      net.r_e[f] = 0;  // overlapping circles close the throat; counted, see docs/PORES.md
-      ++net.closed_throats;
-    }
-    net.r_eff[f] = 0.5 * (net.r_c[f] + net.r_e[f]);
-
-    const std::int64_t a = net.face_cell[f][0], b = net.face_cell[f][1];
-    if (b == kNoCell) {
-      net.length[f] = 0;
-      continue;
-    }
-    // The neighbour may sit across a periodic face (face_sides: the lattice shift between copies).
-    net.length[f] = norm(net.centre(a) - (net.centre(b) + face_sides(net, f).shift));
-  }
+  resize_throat_arrays(net);
+  for (std::size_t f = 0; f < faces; ++f) set_throat_geometry(net, f, throat_geometry(net, f));
 }
 
 }  // namespace wetcd::pores

@@ -1174,51 +1174,18 @@ class Builder {
     std::vector<std::array<double, kFields>> mine;
     for (std::size_t f = 0; f < faces; ++f) {
       if (face_owner(f) != rank_) continue;
-      std::array<Vec3, 3> p;
-      std::array<double, 3> r;
-      for (int k = 0; k < 3; ++k) {
-        const std::uint32_t v = net.face_vertex[f][k];
-        p[k] = net.vertex(v);
-        r[k] = net.vradius[v];
-      }
-      std::array<double, kFields> g{};
-      g[0] = 0.5 * norm(cross(p[1] - p[0], p[2] - p[0]));  // triangle area
-      const double free_area = throat_free_area(p, r);
-      g[1] = free_area;
-      bool fallback = false;
-      g[2] = throat_inscribed_radius(p, r, fallback);
-      g[6] = fallback ? 1 : 0;
-      g[3] = free_area > 0 ? std::sqrt(free_area / kPi) : 0.0;  // closed throat: r_e = 0
-      g[4] = 0.5 * (g[2] + g[3]);
-      const std::int64_t a = net.face_cell[f][0], b = net.face_cell[f][1];
-      if (b != kNoCell) {
-        // The neighbour may sit across a periodic face (face_sides: the shift between copies).
-        g[5] = norm(net.centre(a) - (net.centre(b) + face_sides(net, f).shift));
-      }
+      const ThroatGeometry t = throat_geometry(net, f);
+      const std::array<double, kFields> g{t.area, t.free_area, t.r_c, t.r_e, t.r_eff, t.length, t.rc_fallback ? 1.0 : 0.0};
       mine.push_back(g);
     }
     stats_.held_faces = mine.size();
     std::vector<std::size_t> offsets;
     const auto all = all_gather_records(mine, comm_, &offsets);
-    net.face_area.resize(faces);
-    net.free_area.resize(faces);
-    net.r_c.resize(faces);
-    net.r_e.resize(faces);
-    net.r_eff.resize(faces);
-    net.length.resize(faces);
-    net.rc_fallback.resize(faces);
-    net.closed_throats = 0;
+    resize_throat_arrays(net);
     std::vector<std::size_t> cursor(offsets.begin(), offsets.end() - 1);
     for (std::size_t f = 0; f < faces; ++f) {
       const auto& g = all[cursor[face_owner(f)]++];
-      net.face_area[f] = g[0];
-      net.free_area[f] = g[1];
-      net.r_c[f] = g[2];
-      net.r_e[f] = g[3];
-      net.r_eff[f] = g[4];
-      net.length[f] = g[5];
-      net.rc_fallback[f] = g[6] != 0 ? 1 : 0;
-      if (!(g[1] > 0)) ++net.closed_throats;
+      set_throat_geometry(net, f, {g[0], g[1], g[2], g[3], g[4], g[5], g[6] != 0});
     }
   }
 

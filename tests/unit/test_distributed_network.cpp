@@ -15,6 +15,7 @@
 #include <random>
 #include <vector>
 
+#include "random_packing.hpp"  // tests/support
 #include "wetcd/pores/triangulation.hpp"
 
 using namespace wetcd;
@@ -22,33 +23,15 @@ using namespace wetcd::pores;
 
 namespace {
 
-struct Packing {
-  std::vector<double> x, y, z, r;
-};
+using test_support::Packing;
 
-// n random centres in [lo, hi] (uniform), radii 0.3 (0.8 .. 1.2).
 Packing random_packing(std::size_t n, Vec3 lo, Vec3 hi, unsigned seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  Packing p;
-  for (std::size_t i = 0; i < n; ++i) {
-    p.x.push_back(lo.x + (hi.x - lo.x) * u(rng));
-    p.y.push_back(lo.y + (hi.y - lo.y) * u(rng));
-    p.z.push_back(lo.z + (hi.z - lo.z) * u(rng));
-    p.r.push_back(0.3 * (0.8 + 0.4 * u(rng)));
-  }
-  return p;
+  return test_support::random_packing(n, lo, hi, 0.3, seed);
 }
 
-TriangulationInput input_of(const Packing& p, const Domain& d, double shell) {
-  TriangulationInput in;
-  in.x = p.x;
-  in.y = p.y;
-  in.z = p.z;
-  in.radius = p.r;
-  in.domain = d;
-  in.image_shell = shell;
-  in.boundary_layer = 0.5;
+TriangulationInput flagged_input(const Packing& p, const Domain& d, double shell) {
+  TriangulationInput in = test_support::input_of(p, d, shell);
+  in.boundary_layer = 0.5;  // the boundary flags are compared too
   return in;
 }
 
@@ -176,7 +159,7 @@ TEST(DistributedNetwork, PeriodicXYWallsZ) {
   d.hi = {12, 12, 14};
   d.periodic = {true, true, false};
   const Packing pk = random_packing(2016, {0, 0, 0.05}, {12, 12, 13.95}, 21);
-  TriangulationInput in = input_of(pk, d, 2.5);
+  TriangulationInput in = flagged_input(pk, d, 2.5);
   in.walls = {WallPlane{{0, 0, 0}, {0, 0, 1}}, WallPlane{{0, 0, 14}, {0, 0, -1}}};
   TriangulationStats s;
   compare(in, s);
@@ -191,7 +174,7 @@ TEST(DistributedNetwork, FullyPeriodic) {
   d.periodic = {true, true, true};
   const Packing pk = random_packing(2024, d.lo, d.hi, 22);
   TriangulationStats s;
-  compare(input_of(pk, d, 2.5), s);
+  compare(flagged_input(pk, d, 2.5), s);
   EXPECT_EQ(s.split_axis, 0);
 }
 
@@ -201,7 +184,7 @@ TEST(DistributedNetwork, ClosedBoxOfWalls) {
   d.lo = {0, 0, 0};
   d.hi = {11, 16, 12};
   const Packing pk = random_packing(2112, {0.02, 0.02, 0.02}, {10.98, 15.98, 11.98}, 23);
-  TriangulationInput in = input_of(pk, d, 2.5);
+  TriangulationInput in = flagged_input(pk, d, 2.5);
   in.walls = {WallPlane{{0, 0, 0}, {1, 0, 0}},  WallPlane{{11, 0, 0}, {-1, 0, 0}},
               WallPlane{{0, 0, 0}, {0, 1, 0}},  WallPlane{{0, 16, 0}, {0, -1, 0}},
               WallPlane{{0, 0, 0}, {0, 0, 1}},  WallPlane{{0, 0, 12}, {0, 0, -1}}};
@@ -218,7 +201,7 @@ TEST(DistributedNetwork, OpenBoxWidensTheShell) {
   d.hi = {17, 13, 13};
   const Packing pk = random_packing(2000, {0, 0, 0}, {16, 12, 11}, 24);
   TriangulationStats s;
-  compare(input_of(pk, d, 0.0), s);
+  compare(flagged_input(pk, d, 0.0), s);
   int size = 1;
   MPI_Comm_size(MPI_COMM_WORLD, &size);
   if (size > 1) {

@@ -175,9 +175,8 @@ TEST(NetworkMotion, MirrorsMoveMirroredAndFeetStayOnTheWall) {
   // The network moved by displacements equals the vertices the grains' new centres give.
   std::vector<double> x = g.x, y = g.y, z = g.z;
   for (std::size_t k = 0; k < x.size(); ++k) x[k] += d[k].x, y[k] += d[k].y, z[k] += d[k].z;
-  const PoreNetwork moved_ref = net;
   displace_vertices(net, d, {false, false, true});
-  std::size_t feet = 0, mirrors = 0;
+  std::size_t feet = 0;
   for (std::size_t v = 0; v < net.vertices(); ++v) {
     const std::uint32_t gr = net.vertex_grain[v];
     const auto& label = net.vertex_label[v];
@@ -193,11 +192,8 @@ TEST(NetworkMotion, MirrorsMoveMirroredAndFeetStayOnTheWall) {
       EXPECT_NEAR(net.vertex(std::uint32_t(v))[a], want, 1e-12) << "vertex " << v << " axis " << a;
     }
     feet += net.vertex_kind[v] == VertexKind::WallFoot;
-    mirrors += net.vertex_kind[v] == VertexKind::WallMirror;
   }
   EXPECT_GT(feet, 0u);
-  (void)mirrors;
-  (void)moved_ref;
 }
 
 TEST(NetworkMotion, ALargeMoveBreaksDelaunayAndTheLocatorFindsEveryCentroid) {

@@ -21,6 +21,7 @@
 
 #include "wetcd/core/errors.hpp"
 #include "wetcd/pores/pore_geometry.hpp"
+#include "random_packing.hpp"  // tests/support
 #include "wetcd/pores/triangulation.hpp"
 
 using namespace wetcd;
@@ -169,33 +170,9 @@ Vec3 embed(const std::array<double, 2>& q, const Rotation& rot, Vec3 origin) {
 
 // ---- packings ------------------------------------------------------------------------------
 
-struct Packing {
-  std::vector<double> x, y, z, r;
-};
-
-Packing random_packing(std::size_t n, Vec3 lo, Vec3 hi, double radius, unsigned seed) {
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  Packing p;
-  for (std::size_t i = 0; i < n; ++i) {
-    p.x.push_back(lo.x + (hi.x - lo.x) * u(rng));
-    p.y.push_back(lo.y + (hi.y - lo.y) * u(rng));
-    p.z.push_back(lo.z + (hi.z - lo.z) * u(rng));
-    p.r.push_back(radius * (0.8 + 0.4 * u(rng)));
-  }
-  return p;
-}
-
-TriangulationInput input_of(const Packing& p, const Domain& d, double shell) {
-  TriangulationInput in;
-  in.x = p.x;
-  in.y = p.y;
-  in.z = p.z;
-  in.radius = p.r;
-  in.domain = d;
-  in.image_shell = shell;
-  return in;
-}
+using test_support::input_of;
+using test_support::Packing;
+using test_support::random_packing;
 
 double total(const std::vector<double>& v) {
   double s = 0;

@@ -31,6 +31,19 @@ struct FaceSides {
 };
 FaceSides face_sides(const PoreNetwork& net, std::size_t f);
 
+// The geometry of throat f (the cell centres must be set): the one computation both
+// compute_geometry() and the distributed build use.
+struct ThroatGeometry {
+  double area = 0, free_area = 0, r_c = 0, r_e = 0, r_eff = 0;
+  double length = 0;  // between the cell centres (0 on the outside)
+  bool rc_fallback = false;
+};
+ThroatGeometry throat_geometry(const PoreNetwork& net, std::size_t f);
+// Sizes the per-face geometry arrays to net.faces() and zeroes closed_throats.
+void resize_throat_arrays(PoreNetwork& net);
+// Stores g as face f's geometry (counting a closed throat, free area <= 0).
+void set_throat_geometry(PoreNetwork& net, std::size_t f, const ThroatGeometry& g);
+
 // Fills cell_volume, pore_volume, cx/cy/cz, face_area, free_area, r_c, r_e, r_eff, length,
 // rc_fallback for every cell and face of the network (vertex positions and radii given).
 void compute_geometry(PoreNetwork& net);
