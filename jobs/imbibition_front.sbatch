@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The imbibition front of the chapter's Sec. 4.3 (input/imbibition_front.yaml) through
 # jobs/wetcd.sbatch, which restarts from the newest checkpoint when out/imbibition_front has one
-# (resubmitting continues the run):
+# (resubmitting continues the run). Measured: 15 min 20 s on one core of the 2-core test machine.
 #
 #   sbatch jobs/imbibition_front.sbatch
 #   .venv/bin/python -m wetcd_post imbibition out/imbibition_front    front, profiles, Fig. 17 view
@@ -9,7 +9,7 @@
 #
 #SBATCH --job-name=wetcd-imbibition
 #SBATCH --ntasks=1
-#SBATCH --time=04:00:00
+#SBATCH --time=01:00:00
 #SBATCH --signal=B:USR1@120
 #SBATCH --output=%x-%j.out
 

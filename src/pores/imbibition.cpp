@@ -22,6 +22,9 @@ constexpr double kMaxContentChange = 0.25;  // per substep, of a cell's pore vol
 // A pore that has just become full goes back to filling only once its content has fallen 2 % of
 // its pore volume below full (without it, round-off-sized losses toggle it every substep).
 constexpr double kRefillMargin = 0.02;
+// Passes of the filling cells' active set in which a freed cell may be held at its bound again;
+// after them cells are only freed, so the set settles.
+constexpr int kFreeBoundPasses = 50;
 }  // namespace
 
 PressureImbibition::PressureImbibition(PoreNetwork network, const ImbibitionParameters& params, MPI_Comm comm)
@@ -141,7 +144,7 @@ PressureImbibition::~PressureImbibition() = default;
 void PressureImbibition::reset() {
   const std::size_t nc = net_.cells();
   state_.assign(nc, PoreState::Empty);
-  blocked_.assign(nc, 0);
+  sits_out_.assign(nc, 0);
   pressure_.assign(nc, 0.0);
   content_.assign(nc, 0.0);
   inflow_ = 0;
@@ -202,17 +205,11 @@ double PressureImbibition::lowest_stable_radius(std::size_t c) const {
   return r_menisci > 0 ? r_menisci : (r_any > 0 ? r_any : kInfinite);
 }
 
-double PressureImbibition::filling_pressure(std::size_t c, double r_lo) const {
-  // The lowest pressure at which its menisci would be stable (Sec. 3.4), but never a higher
-  // potential than a liquid neighbour's: a pore being filled takes liquid, it does not give any.
-  double phi = laplace_pressure(par_.surface_tension, r_lo) - potential_offset(c);
-  for (int k = 0; k < 4; ++k) {
-    const std::int64_t o = neighbour(c, k);
-    if (o == kNoCell || std::size_t(o) == c || !is_liquid(std::size_t(o))) continue;
-    if (state_[std::size_t(o)] == PoreState::Filling) continue;
-    phi = std::min(phi, pressure_[std::size_t(o)] - potential_offset(std::size_t(o)));
-  }
-  return phi + potential_offset(c);
+double PressureImbibition::filling_pressure(std::size_t c) const {
+  // The lowest pressure at which its menisci would be stable (Sec. 3.4): the most a pore being
+  // filled draws on its neighbours. Where they cannot give that much it takes nothing (see
+  // solve_pressures: the bound is one side of a complementarity condition).
+  return laplace_pressure(par_.surface_tension, lowest_stable_radius(c));
 }
 
 double PressureImbibition::front_radius(std::size_t c) const {
@@ -220,16 +217,19 @@ double PressureImbibition::front_radius(std::size_t c) const {
 }
 
 void PressureImbibition::select_unknowns() {
-  // Candidates: Saturated cells (fronts only with a capacitance). A connected group of candidates
-  // with no anchor (a capacitance, or a flowing Dirichlet neighbour) has no defined pressure this
-  // step (it is cut off by shut Filling cells): it sits out, its liquid stays where it is.
+  // Unknowns: Saturated cells (fronts only with a capacitance) and the Filling cells whose bound
+  // is not active. Dirichlet: Reservoir cells, Filling cells at their bound, fronts without
+  // capacitance. A connected group of unknowns with no anchor (a capacitance or a Dirichlet
+  // neighbour) has no defined pressure this step: it sits out, its liquid stays where it is.
   const std::size_t nc = net_.cells();
   auto candidate = [&](std::size_t c) {
+    if (state_[c] == PoreState::Filling) return !filling_bound_[c];
     return state_[c] == PoreState::Saturated && !(has_meniscus_face(c) && !(capacity_[c] > 0));
   };
   component_.assign(nc, -1);
   unknown_index_.assign(nc, -1);
   unknown_cell_.clear();
+  sits_out_.assign(nc, 0);
   for (std::size_t seed = 0; seed < nc; ++seed) {
     if (!candidate(seed) || component_[seed] >= 0) continue;
     queue_.clear();
@@ -241,7 +241,7 @@ void PressureImbibition::select_unknowns() {
       anchored = anchored || capacity_[c] > 0;
       for (int k = 0; k < 4; ++k) {
         const std::int64_t o = neighbour(c, k);
-        if (o == kNoCell || std::size_t(o) == c || !flows(std::size_t(o))) continue;
+        if (o == kNoCell || std::size_t(o) == c || !is_liquid(std::size_t(o))) continue;
         if (!candidate(std::size_t(o))) {
           anchored = true;
         } else if (component_[std::size_t(o)] < 0) {
@@ -250,33 +250,52 @@ void PressureImbibition::select_unknowns() {
         }
       }
     }
-    if (!anchored) continue;
-    for (std::uint32_t c : queue_) unknown_index_[c] = 0;  // marked; numbered in cell order below
+    for (std::uint32_t c : queue_) {
+      if (anchored) unknown_index_[c] = 1;  // numbered in cell order below
+      else sits_out_[c] = 1;
+    }
   }
   for (std::size_t c = 0; c < nc; ++c)
-    if (unknown_index_[c] == 0) {
+    if (unknown_index_[c] == 1) {
       unknown_index_[c] = std::int64_t(unknown_cell_.size());
       unknown_cell_.push_back(std::uint32_t(c));
+    } else {
+      unknown_index_[c] = -1;
     }
 }
 
 void PressureImbibition::solve_pressures(double dt) {
-  // Unknowns: the Saturated cells, numbered in cell order; rank r owns a contiguous slice.
-  // Interior ones conserve volume (Eq. 9), with a source (content - V_pore) / dt that hands back
+  // Unknowns (select_unknowns), numbered in cell order; rank r owns a contiguous slice. Interior
+  // Saturated cells conserve volume (Eq. 9), with a source (content - V_pore) / dt that hands back
   // within one step what a drained neighbour or the solver's residual left in them; a front cell's
   // menisci take Q_eff (Eq. 10), linearised as C (Phi - Phi_old) / dt with C = dV/dp: a coupling of
-  // conductance C / dt to its own old potential. Dirichlet: Reservoir and Filling cells (and fronts
-  // without capacitance), at their potentials Phi = p - rho_l g.x. A Filling cell only takes liquid:
-  // one that would give some is shut off and the system solved again (an active set; shut cells
-  // stay shut for the step, so it ends after at most as many passes as there are Filling cells).
+  // conductance C / dt to its own old potential. Dirichlet: Reservoir cells (and fronts without
+  // capacitance) at their potentials Phi = p - rho_l g.x.
+  // A Filling cell only takes liquid, and at most at its filling pressure: Phi <= Phi_fill, net
+  // inflow >= 0, one of them an equality (an obstacle problem on an M-matrix). Primal-dual active
+  // set: a cell at its bound that would give liquid is freed (it passes liquid on at zero net
+  // inflow); a free cell above its bound is held at it again. The set is warm started from the
+  // pressures (a cell below its bound was free), so that a step usually needs one or two solves;
+  // after kFreeBoundPasses passes cells are only freed, which ends it.
   const std::size_t nc = net_.cells();
-  blocked_.assign(nc, 0);
   capacity_.assign(nc, 0.0);
   for (std::size_t c = 0; c < nc; ++c)
     if (state_[c] == PoreState::Saturated && has_meniscus_face(c)) capacity_[c] = capacitance(c);
+  filling_bound_.assign(nc, 0);
+  bound_pressure_.assign(nc, 0.0);
+  std::size_t filling = 0;
+  for (std::size_t c = 0; c < nc; ++c) {
+    if (state_[c] != PoreState::Filling) continue;
+    ++filling;
+    bound_pressure_[c] = filling_pressure(c);
+    filling_bound_[c] = !(pressure_[c] < bound_pressure_[c]);
+    if (filling_bound_[c]) pressure_[c] = bound_pressure_[c];
+  }
   const parallel::Communicator cm(comm_);
   const int rank = cm.rank(), size = cm.size();
-  for (int pass = 0; pass < 1000; ++pass) {  // blocks only grow: it settles
+  // once cells are only freed, each pass frees one at least: this many passes always suffice
+  const std::size_t max_passes = kFreeBoundPasses + filling + 1;
+  for (std::size_t pass = 0; pass < max_passes; ++pass) {
     select_unknowns();
     const std::int64_t n = std::int64_t(unknown_cell_.size());
     const std::int64_t begin = n * rank / size, end = n * (rank + 1) / size;
@@ -301,9 +320,9 @@ void PressureImbibition::solve_pressures(double dt) {
         k.g = capacity_[c] / dt;
         k.dirichlet_pressure = pressure_[c] - potential_offset(c);
         couplings_.push_back(k);
-      } else {
+      } else if (state_[c] == PoreState::Saturated) {
         sources_[std::size_t(u - begin)] = (content_[c] - net_.pore_volume[c]) / dt;
-      }
+      }  // a freed Filling cell: zero net inflow
     }
     if (n == 0) return;
     phi_owned_.resize(std::size_t(end - begin));
@@ -327,21 +346,29 @@ void PressureImbibition::solve_pressures(double dt) {
       const std::size_t c = unknown_cell_[std::size_t(u)];
       pressure_[c] = phi_all_[std::size_t(u)] + potential_offset(c);
     }
-    bool shut = false;
+    bool changed = false;
     for (std::size_t c = 0; c < nc; ++c) {
-      if (state_[c] != PoreState::Filling || blocked_[c]) continue;
-      double in = 0;
-      for (int k = 0; k < 4; ++k) {
-        const std::int64_t o = neighbour(c, k);
-        if (o == kNoCell || std::size_t(o) == c || !flows(std::size_t(o))) continue;
-        in += g_[net_.cell_face[c][k]] * ((pressure_[std::size_t(o)] - potential_offset(std::size_t(o))) -
-                                          (pressure_[c] - potential_offset(c)));
+      if (state_[c] != PoreState::Filling || sits_out_[c]) continue;
+      const double phi_c = pressure_[c] - potential_offset(c);
+      if (filling_bound_[c]) {
+        double in = 0;
+        for (int k = 0; k < 4; ++k) {
+          const std::int64_t o = neighbour(c, k);
+          if (o == kNoCell || std::size_t(o) == c || !flows(std::size_t(o))) continue;
+          in += g_[net_.cell_face[c][k]] * ((pressure_[std::size_t(o)] - potential_offset(std::size_t(o))) - phi_c);
+        }
+        if (in < 0) filling_bound_[c] = 0, changed = true;
+      } else if (pass < std::size_t(kFreeBoundPasses)) {
+        const double phi_bound = bound_pressure_[c] - potential_offset(c);
+        if (phi_c - phi_bound > par_.tolerance * std::max(1.0, std::abs(phi_bound))) {
+          filling_bound_[c] = 1, pressure_[c] = bound_pressure_[c], changed = true;
+        }
       }
-      if (in < 0) blocked_[c] = 1, shut = true;
     }
-    if (!shut) return;
+    if (!changed) return;
   }
-  throw RuntimeFailure("pressure model: the filling pores' active set did not settle in 1000 passes");
+  throw RuntimeFailure("pressure model: the filling pores' active set did not settle in " + std::to_string(max_passes) +
+                       " passes");
 }
 
 double PressureImbibition::compute_fluxes(double dt) {
@@ -360,11 +387,12 @@ double PressureImbibition::compute_fluxes(double dt) {
     if (ra) delta_inflow_ += q; else delta_[a] -= q;
     if (rb) delta_inflow_ -= q; else delta_[b] += q;
   }
-  // Only the cells whose content the step integrates (fronts and Filling cells): interior cells
-  // hand back their excess by design, whatever the step.
+  // Only the cells whose content the step integrates (fronts, with or without a capacitance, and
+  // Filling cells): interior cells hand back their excess by design, whatever the step.
   double worst = 0;
   for (std::size_t c = 0; c < net_.cells(); ++c)
-    if (delta_[c] != 0 && (state_[c] == PoreState::Filling || capacity_[c] > 0))
+    if (delta_[c] != 0 && (state_[c] == PoreState::Filling ||
+                           (state_[c] == PoreState::Saturated && (capacity_[c] > 0 || has_meniscus_face(c)))))
       worst = std::max(worst, std::abs(delta_[c]) / std::abs(net_.pore_volume[c]));
   return worst;
 }
@@ -384,27 +412,34 @@ void PressureImbibition::update_fronts() {
     if (state_[c] == PoreState::Filling) {
       const double full = net_.pore_volume[c] + menisci_volume(c, r_lo);
       if (content_[c] >= full) state_[c] = PoreState::Saturated;
-      else {
-        pressure_[c] = filling_pressure(c, r_lo);
-        continue;
-      }
+      else continue;  // its pressure: its bound, or what the last solve gave a freed cell
     }
     if (!has_meniscus_face(c)) continue;  // interior: the solve gives its pressure
     const double excess = content_[c] - net_.pore_volume[c];
     const double v_lo = menisci_volume(c, r_lo);
     if (!(excess >= v_lo - kRefillMargin * net_.pore_volume[c])) {
       // The menisci would have to be thinner than d1 allows: they drain into the pore, which is
-      // no longer full. It goes back to Filling: held at its lowest stable pressure, it only
-      // takes liquid until it is full again (its content stays where it is, nothing jumps).
+      // no longer full. It goes back to Filling: it draws at most at its lowest stable pressure
+      // and only takes liquid until it is full again (its content stays where it is, nothing
+      // jumps); where its neighbours cannot give that pressure it waits, passing liquid on.
       state_[c] = PoreState::Filling;
-      pressure_[c] = filling_pressure(c, r_lo);
+      pressure_[c] = laplace_pressure(gamma, r_lo);
       ++report_.drained;
       continue;
     }
-    // V(r) grows with r; bracket [r_lo, r_hi] and bisect to round-off
+    // V(r) grows with r; bracket [r_lo, r_hi] and bisect to round-off. Where the menisci cannot
+    // hold the excess (flat ones hold no more, or a meniscus stops existing, or its volume falls
+    // again, before the excess is reached) they spill: pressure 0, so that the next instability
+    // pass invades the Empty neighbours.
     double lo = r_lo, hi = 2 * r_lo;
-    while (menisci_volume(c, hi) < excess && hi < 1e12 * r_lo) lo = hi, hi *= 2;
-    if (menisci_volume(c, hi) < excess) {  // flat menisci hold no more: pressure 0
+    double v_lo_bracket = v_lo, v_hi = menisci_volume(c, hi);
+    bool holds = v_hi >= v_lo_bracket;
+    while (holds && v_hi < excess && hi < 1e12 * r_lo) {
+      lo = hi, v_lo_bracket = v_hi, hi *= 2;
+      v_hi = menisci_volume(c, hi);
+      holds = v_hi >= v_lo_bracket;
+    }
+    if (!holds || !(v_hi >= excess)) {
       pressure_[c] = 0.0;
       continue;
     }
@@ -476,7 +511,7 @@ void PressureImbibition::fire_instabilities() {
   // All fills of this pass at once: a cell filled now is no Empty neighbour for the next one's
   // liquid transfer above, so the order does not matter.
   for (std::uint32_t c : to_fill_) state_[c] = PoreState::Filling, ++report_.filled;
-  for (std::uint32_t c : to_fill_) pressure_[c] = filling_pressure(c, lowest_stable_radius(c));
+  for (std::uint32_t c : to_fill_) pressure_[c] = filling_pressure(c);
 }
 
 double PressureImbibition::capacitance(std::size_t c) const {
@@ -484,7 +519,9 @@ double PressureImbibition::capacitance(std::size_t c) const {
   const double r = front_radius(c);
   if (!std::isfinite(r)) return 0.0;
   const double dr = 1e-6 * r;
-  const double dvdr = (menisci_volume(c, r + dr) - menisci_volume(c, r)) / dr;
+  double dvdr = (menisci_volume(c, r + dr) - menisci_volume(c, r)) / dr;
+  // at the edge of a meniscus' existence (the root solve may end there) only the side below it
+  if (!std::isfinite(dvdr)) dvdr = (menisci_volume(c, r) - menisci_volume(c, r - dr)) / dr;
   const double dvdp = dvdr * r * r / (2 * par_.surface_tension);
   return std::isfinite(dvdp) && dvdp > 0 ? dvdp : 0.0;
 }
@@ -495,24 +532,33 @@ void PressureImbibition::step(double dt) {
   report_.pressure_iterations = 0;
   report_.substeps = 0;
   try {
-    // Substeps: a step in which some cell would gain or lose more than a quarter of its pore
-    // volume is halved (the menisci's capacitance is linearised, and fills and drains are
-    // checked between substeps), down to dt / 2^12.
-    double left = dt;
+    // Substeps: a substep in which some cell would gain or lose more than a quarter of its pore
+    // volume is shortened (the menisci's capacitance is linearised, and fills and drains are
+    // checked between substeps), down to dt / 2^12. The fluxes scale about with the substep, so
+    // the next try is sized from the change it would make; after an accepted substep the next
+    // one may grow again by up to 2.
+    const double h_min = dt * 0x1p-12;
+    double left = dt, h = dt;
     while (left > 0) {
       update_fronts();
       fire_instabilities();
       update_fronts();
-      double h = left;
+      h = std::min(h, left);
+      if (left - h < 1e-3 * h) h = left;  // no sliver of a substep at the end
+      double worst = 0;
+      pressure_start_ = pressure_;  // a shorter try starts again from here (the fronts' old potentials)
       for (;;) {
         solve_pressures(h);
-        if (compute_fluxes(h) <= kMaxContentChange || h < dt * 0x1p-12) break;
-        h *= 0.5;
+        worst = compute_fluxes(h);
+        if (worst <= kMaxContentChange || h <= h_min) break;
+        h = std::max(h_min, h * std::clamp(0.9 * kMaxContentChange / worst, 1.0 / 16, 0.5));
+        pressure_ = pressure_start_;
       }
       move_fluxes();
       update_fronts();
       left = h == left ? 0.0 : left - h;
       ++report_.substeps;
+      h *= worst > 0 ? std::clamp(0.9 * kMaxContentChange / worst, 1.0, 2.0) : 2.0;
     }
   } catch (const InputError& e) {  // a geometry routine refusing a state the model reached
     throw RuntimeFailure(std::string("pressure model: ") + e.what());
@@ -604,7 +650,7 @@ void PressureImbibition::carry_liquid(const PoreNetwork& old, const std::vector<
   state_.assign(nc, PoreState::Empty);
   content_.assign(nc, 0.0);
   pressure_.assign(nc, 0.0);
-  blocked_.assign(nc, 0);
+  sits_out_.assign(nc, 0);
   std::vector<char> reservoir(nc, 0), got_full(nc, 0), got_pressure(nc, 0);
   for (std::size_t c = 0; c < nc; ++c) reservoir[c] = entry_cell(c);
   const CellLocator locator(net_, domain);
@@ -663,7 +709,7 @@ void PressureImbibition::carry_liquid(const PoreNetwork& old, const std::vector<
     if (inside && liquid == 4) state_[c] = PoreState::Saturated, pressure_[c] = 0.25 * p;
   }
   for (std::size_t c = 0; c < nc; ++c)
-    if (state_[c] == PoreState::Filling) pressure_[c] = filling_pressure(c, lowest_stable_radius(c));
+    if (state_[c] == PoreState::Filling) pressure_[c] = filling_pressure(c);
 }
 
 void PressureImbibition::grain_forces(std::vector<double>& force) const {
@@ -725,7 +771,7 @@ void PressureImbibition::restore(const PoreLiquidSnapshot& s) {
   if (s.has_network) {
     net_ = s.network;
     prepare_network();
-    blocked_.assign(net_.cells(), 0);
+    sits_out_.assign(net_.cells(), 0);
   }
   state_ = s.state;
   content_ = s.content;

@@ -259,7 +259,7 @@ std::string scene_keys_markdown() {
         "| `pores_filled`, `pores_drained` | - | pores imbibed (i3, i4), and full pores whose menisci drained "
         "(d1) so that they are filling again, since the previous row |\n"
         "| `liquid_substeps` | - | substeps of the last step (a substep in which a front or filling cell would "
-        "change its content by more than a quarter of its pore volume is halved) |\n"
+        "change its content by more than a quarter of its pore volume is shortened) |\n"
         "| `network_rebuilds` | - | moving grains: pore networks triangulated anew since the previous row (no "
         "longer Delaunay, `liquid.delaunay_tolerance`, or a checkpoint written) |\n"
         "| `liquid_force` | force | moving grains: sum over the grains of the magnitude of the pore liquid's force "

@@ -203,10 +203,16 @@ def test_front_advances_without_gravity_like_washburn(front):
     t, n, z = s["time"], s["saturated_pores"], s["front_height"]
     late = t >= 0.25 * t[-1]
     slope = np.polyfit(np.log(t[late]), np.log(n[late]), 1)[0]
-    print(f"front height {z[1]:.2f} -> {z[-1]:.2f}, saturated pores {n[1]:.0f} -> {n[-1]:.0f}, "
+    print(f"front height {z[0]:.2f} -> {z[-1]:.2f}, saturated pores {n[1]:.0f} -> {n[-1]:.0f}, "
           f"d ln N / d ln t = {slope:.3f}")
     assert 0.35 < slope < 0.65
-    assert z[-1] < z[1] - 4.0
+    # under constant suction a pore drains only where a newly filling one draws its neighbour's
+    # menisci below d1; pores toggling full / filling (the model before the filling pores'
+    # complementarity: 4744 drains per 1252 fills here) would show as many drains as fills
+    filled, drained = s["pores_filled"].sum(), s["pores_drained"].sum()
+    print(f"filled {filled:.0f}, drained {drained:.0f}")
+    assert drained < 0.1 * filled
+    assert z[-1] < z[0] - 4.0  # two grain diameters beyond the entry layer's front (t = 0)
     assert np.all(np.diff(z[late]) < 0.5)  # no retreat beyond a fraction of a grain
 
 
@@ -227,7 +233,7 @@ def test_capillary_rise_stops_where_hydrostatics_balances_the_suction(tmp_path, 
     hydrostatic (p + rho_l g z the reservoir's potential, -3 here at the entry edge) and the
     height scales as 1 / (rho_l g) (Jurin's law)."""
     heights = {}
-    for rho_g in (0.4, 0.8):
+    for rho_g in (0.1, 0.2):
         s, snap, size = rise(tmp_path, run_wetcd, rho_g)
         z = s["front_height"]
         heights[rho_g] = z[-1] - z[0]
@@ -238,15 +244,15 @@ def test_capillary_rise_stops_where_hydrostatics_balances_the_suction(tmp_path, 
             z_edge = np.min(f["/particles/position"][...][:, 2])
         column = (state == 2) & (zc < z[-1] - 2.0)
         phi = p[column] + rho_g * (zc[column] - z_edge)
-        # the median saturated pore below the front: a few cut off by pores still filling lag
+        # the median saturated pore below the front (measured 1.8e-3 and 1.2e-5 at rho g = 0.1, 0.2)
         off = np.median(np.abs(phi + 3.0))
         moved = abs(z[-1] - z[int(0.8 * len(z))])
         print(f"rho g = {rho_g}: front {z[0]:.2f} -> {z[-1]:.2f} (last 20 % of the run: {moved:.3f}), "
               f"column of {column.sum()} saturated pores: median |p + rho g z - P_res| = {off:.2e}, "
               f"saturated {s['saturated_pores'][-1]:.0f}")
         assert moved < 0.5
-        assert off < 0.05 * 3.0
-    ratio = heights[0.4] / heights[0.8]
+        assert off < 0.01 * 3.0
+    ratio = heights[0.1] / heights[0.2]
     print(f"rise heights {heights}, ratio {ratio:.3f} (Jurin: 2)")
     assert 1.5 < ratio < 2.5
 

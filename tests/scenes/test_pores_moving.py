@@ -66,10 +66,11 @@ def test_moving_grains_conserve_the_liquid_and_restart_bitwise(tmp_path, run_wet
     balance_two = np.max(np.abs(s_two["liquid_volume"] - s_two["reservoir_inflow"])) / np.max(s_two["liquid_volume"])
     # The first ten steps, while the contact solve still converges (later the suction drives the
     # frictionless grains hard, NLGS reaches its 1000-sweep cap and the two runs drift apart like
-    # any chaotic granular flow). Measured 3.4e-3; NLGS stops at 1e-5 in impulse change per sweep.
+    # any chaotic granular flow: 4.6e-3 at step 60). Measured 4.8e-8; the bound is NLGS's own
+    # tolerance, 1e-5 in impulse change per sweep.
     early = s["step"] <= 10
     rel = np.max(np.abs(s_two["liquid_volume"][early] - volume[early])) / np.max(volume[early])
     print(f"2 ranks: saturated {s_two['saturated_pores'][-1]:.0f} vs {s['saturated_pores'][-1]:.0f} at step 60, "
           f"max relative liquid volume difference over steps 0-10 {rel:.2e}, balance {balance_two:.1e}")
     assert balance_two < 1e-10
-    assert rel < 1e-2
+    assert rel < 1e-5

@@ -270,3 +270,28 @@ TEST(NetworkMotion, ARebuildAfterMotionConservesTheLiquid) {
   for (int s = 0; s < 5; ++s) model.step(0.5);
   EXPECT_NEAR(model.liquid_volume() - model.reservoir_inflow(), before, 1e-11 * model.liquid_volume());
 }
+
+TEST(PressureModel, APoreBeingFilledNeverGivesLiquid) {
+  // A Filling cell takes liquid at its filling pressure or, where its neighbours cannot give that
+  // much, passes liquid on at zero net inflow (imbibition.cpp, solve_pressures): from one step to
+  // the next its content never falls, beyond the pressure solve's residual.
+  const Grains g = random_grains(330, {0, 0, 0.05}, {7, 8, 5.95}, 0.42, 37);
+  ensure_petsc();
+  PressureImbibition model(build_pore_network(slab_input(g)), parameters(), MPI_COMM_SELF);
+  double worst = 0;
+  std::size_t compared = 0;
+  for (int s = 0; s < 60; ++s) {
+    const std::vector<PoreState> state = model.state();
+    const std::vector<double> content = model.content();
+    model.step(0.5);
+    for (std::size_t c = 0; c < state.size(); ++c) {
+      if (state[c] != PoreState::Filling || model.state()[c] != PoreState::Filling) continue;
+      ++compared;
+      worst = std::max(worst, (content[c] - model.content()[c]) / model.network().pore_volume[c]);
+    }
+  }
+  std::printf("%zu Filling cells compared over 60 steps: largest loss / pore volume = %.1e; filled %llu, drained %llu\n",
+              compared, worst, (unsigned long long)model.report().filled, (unsigned long long)model.report().drained);
+  ASSERT_GT(compared, 100u);
+  EXPECT_LT(worst, 1e-9);
+}

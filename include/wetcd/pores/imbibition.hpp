@@ -7,8 +7,9 @@
 //  - Saturated cells are the unknowns of the linear system: interior ones conserve volume (Eq. 9);
 //    front cells (with a meniscus into an Empty neighbour) take the net flux Q_eff (Eq. 10) into
 //    their menisci, linearised by the menisci's capacitance dV/dp, so a step is stable for any dt.
-//    Reservoir cells and Filling cells (at the lowest pressure that gives their throats stable
-//    menisci; they only take liquid) are the Dirichlet values.
+//    Reservoir cells are Dirichlet values. A Filling cell draws liquid at most at the lowest
+//    pressure that gives its throats stable menisci and never gives any: a complementarity
+//    condition (Dirichlet sink at that bound, or free with zero net inflow), solved by an active set.
 //  - After each (sub)step a front cell's content fixes its menisci (1-D root solve for r_men,
 //    P = -2 gamma / r_men). Where a meniscus becomes unstable (i3: two menisci in one pore touch;
 //    i4: a meniscus touches the opposite grain) the Empty pore is filled: it becomes a Filling cell
@@ -137,8 +138,8 @@ class PressureImbibition {
   double menisci_volume(std::size_t c, double r) const;  // sum over c's faces to Empty cells
   double lowest_stable_radius(std::size_t c) const;      // the d1 bound of c's menisci
   bool is_liquid(std::size_t c) const { return state_[c] != PoreState::Empty; }
-  // takes part in this step's flow (a Filling cell shut off by the active set does not)
-  bool flows(std::size_t c) const { return state_[c] != PoreState::Empty && !blocked_[c]; }
+  // takes part in this step's flow (a group of unknowns with no anchor does not)
+  bool flows(std::size_t c) const { return state_[c] != PoreState::Empty && !sits_out_[c]; }
   bool has_meniscus_face(std::size_t c) const;
   double capacitance(std::size_t c) const;  // dV/dp of a front cell's menisci
   void solve_pressures(double dt);
@@ -147,8 +148,8 @@ class PressureImbibition {
   void move_fluxes();                // commits delta_
   void update_fronts();
   void fire_instabilities();
-  double front_radius(std::size_t c) const;
-  double filling_pressure(std::size_t c, double r_lo) const;  // Dirichlet value of a Filling cell  // r_men of a front / reservoir cell
+  double front_radius(std::size_t c) const;  // r_men of a front / reservoir cell
+  double filling_pressure(std::size_t c) const;  // bound of a Filling cell's pressure
 
   PoreNetwork net_;
   ImbibitionParameters par_;
@@ -166,7 +167,8 @@ class PressureImbibition {
   std::vector<std::uint32_t> unknown_cell_, to_fill_;
   std::vector<Coupling> couplings_;
   std::vector<double> phi_owned_, phi_all_, capacity_, sources_;
-  std::vector<char> blocked_;
+  std::vector<char> sits_out_, filling_bound_;
+  std::vector<double> bound_pressure_, pressure_start_;
   std::vector<double> delta_;
   double delta_inflow_ = 0;
   std::vector<std::int64_t> component_;
