@@ -324,27 +324,30 @@ void PressureImbibition::solve_pressures(double dt) {
         sources_[std::size_t(u - begin)] = (content_[c] - net_.pore_volume[c]) / dt;
       }  // a freed Filling cell: zero net inflow
     }
-    if (n == 0) return;
-    phi_owned_.resize(std::size_t(end - begin));
-    for (std::int64_t u = begin; u < end; ++u) {
-      const std::size_t c = unknown_cell_[std::size_t(u)];
-      phi_owned_[std::size_t(u - begin)] = pressure_[c] - potential_offset(c);
-    }
-    system_->assemble(begin, end - begin, couplings_, sources_);
-    const PressureSolveResult res = system_->solve(phi_owned_);
-    report_.pressure_iterations += res.iterations;
-    // every rank needs every unknown (the network is replicated)
-    counts_.assign(size, 0);
-    displs_.assign(size, 0);
-    for (int r = 0; r < size; ++r) {
-      const std::int64_t b = n * r / size, e = n * (r + 1) / size;
-      counts_[r] = int(e - b), displs_[r] = int(b);
-    }
-    phi_all_.resize(std::size_t(n));
-    cm.all_gather(phi_owned_, phi_all_, counts_, displs_);
-    for (std::int64_t u = 0; u < n; ++u) {
-      const std::size_t c = unknown_cell_[std::size_t(u)];
-      pressure_[c] = phi_all_[std::size_t(u)] + potential_offset(c);
+    // With no unknowns (every liquid cell a Dirichlet value) there is nothing to solve, but the
+    // filling cells' bounds are still checked: one at its bound may face only lower potentials.
+    if (n > 0) {
+      phi_owned_.resize(std::size_t(end - begin));
+      for (std::int64_t u = begin; u < end; ++u) {
+        const std::size_t c = unknown_cell_[std::size_t(u)];
+        phi_owned_[std::size_t(u - begin)] = pressure_[c] - potential_offset(c);
+      }
+      system_->assemble(begin, end - begin, couplings_, sources_);
+      const PressureSolveResult res = system_->solve(phi_owned_);
+      report_.pressure_iterations += res.iterations;
+      // every rank needs every unknown (the network is replicated)
+      counts_.assign(size, 0);
+      displs_.assign(size, 0);
+      for (int r = 0; r < size; ++r) {
+        const std::int64_t b = n * r / size, e = n * (r + 1) / size;
+        counts_[r] = int(e - b), displs_[r] = int(b);
+      }
+      phi_all_.resize(std::size_t(n));
+      cm.all_gather(phi_owned_, phi_all_, counts_, displs_);
+      for (std::int64_t u = 0; u < n; ++u) {
+        const std::size_t c = unknown_cell_[std::size_t(u)];
+        pressure_[c] = phi_all_[std::size_t(u)] + potential_offset(c);
+      }
     }
     bool changed = false;
     for (std::size_t c = 0; c < nc; ++c) {
@@ -501,6 +504,11 @@ void PressureImbibition::fire_instabilities() {
       if (state_[o] != PoreState::Saturated && state_[o] != PoreState::Reservoir) continue;
       const double r = front_radius(o);
       if (!std::isfinite(r)) continue;
+      // Only a meniscus the throat can hold (d1) holds liquid; below its d1 radius (an entry
+      // cell's suction in a wide throat, or a throat next to a wall) the cap formula leaves its
+      // domain (the cap reaches through the face, volume < 0).
+      const double r_stable = stable_radius_[net_.cell_face[c][k]];
+      if (!std::isfinite(r_stable) || r < r_stable) continue;
       const Meniscus men = place_meniscus(cell_throat(c, int(k), true), r, theta);
       if (!men.exists) continue;
       v += men.volume;

@@ -216,6 +216,34 @@ def test_front_advances_without_gravity_like_washburn(front):
     assert np.all(np.diff(z[late]) < 0.5)  # no retreat beyond a fraction of a grain
 
 
+@pytest.mark.parametrize("p_res", [-0.01, -20.0])
+def test_extreme_reservoir_pressures_keep_every_content_non_negative(tmp_path, run_wetcd, p_res):
+    """Nearly flat menisci (P R / gamma = -0.01: the entry invades almost everything, its menisci
+    are far too wide for the throats next to the walls) and a suction no meniscus overcomes
+    (-20: hardly a pore fills). Both once drove contents far below zero (-4e5 and -5e4 pore volumes,
+    conserved all the same), so the check is on every cell, not only on the balance."""
+    scene, _ = imbibition_scene(tmp_path / "x.yaml", "extreme", steps=200, every=20)
+    scene.write_text(scene.read_text().replace("time: {dt: 1,", "time: {dt: 5,")
+                     .replace("reservoir_pressure: -3", f"reservoir_pressure: {p_res}"))
+    run_ok(run_wetcd, ["run", scene, "--output", tmp_path / "out"])
+    s = read_series(tmp_path / "out" / "series.csv")
+    with h5py.File(sorted((tmp_path / "out").glob("snap_*.h5"))[-1], "r") as f:
+        state = f["/pores/cell_state"][...]
+        content = f["/pores/cell_content"][...]
+        volume = f["/pores/cell_volume"][...]
+    liquid = (state == 1) | (state == 2)
+    worst = np.min(content[liquid] / np.abs(volume[liquid]))
+    scale = max(np.max(np.abs(s["reservoir_inflow"])), 1e-300)
+    drift = np.max(np.abs(s["liquid_volume"] - s["reservoir_inflow"])) / scale
+    print(f"P_res {p_res}: {liquid.sum()} liquid cells, smallest content / |pore volume| {worst:.1e}, "
+          f"liquid {s['liquid_volume'][-1]:.6g}, |V - Q| / Q {drift:.1e}, substeps of the last step "
+          f"{s['liquid_substeps'][-1]:.0f}")
+    assert liquid.sum() >= 1
+    assert worst > -1e-9
+    assert np.all(s["liquid_volume"] >= -1e-9 * scale)
+    assert drift < 1e-10
+
+
 def rise(tmp_path, run_wetcd, rho_g, steps=300):
     # Long steps (dt = 500, t = 1.5e5, about ten times the time to rise half way): the run is about
     # the state at rest, and the step control halves where the front moves fast.
