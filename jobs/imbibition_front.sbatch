@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The imbibition front of the chapter's Sec. 4.3 (input/imbibition_front.yaml) through
 # jobs/wetcd.sbatch, which restarts from the newest checkpoint when out/imbibition_front has one
-# (resubmitting continues the run). Measured: 15 min 20 s on one core of the 2-core test machine.
+# (resubmitting continues the run). Measured: 15 min 52 s on one idle core of the 2-core test machine.
 #
 #   sbatch jobs/imbibition_front.sbatch
 #   .venv/bin/python -m wetcd_post imbibition out/imbibition_front    front, profiles, Fig. 17 view
