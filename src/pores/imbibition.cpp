@@ -212,6 +212,23 @@ double PressureImbibition::filling_pressure(std::size_t c) const {
   return laplace_pressure(par_.surface_tension, lowest_stable_radius(c));
 }
 
+bool PressureImbibition::held_meniscus(std::size_t c, int k, std::size_t& front, Throat& t, Meniscus& m) const {
+  // The meniscus in Empty cell c's throat k from a Saturated or Reservoir neighbour, at that
+  // neighbour's radius. Only one the throat can hold (at or above its d1 radius) counts: below it
+  // (an entry cell's suction in a wide throat, a throat next to a wall at nearly flat menisci) the
+  // cap reaches through the face and Eq. 7 gives a negative volume.
+  const std::int64_t o = neighbour(c, k);
+  if (o == kNoCell) return false;
+  front = std::size_t(o);
+  if (state_[front] != PoreState::Saturated && state_[front] != PoreState::Reservoir) return false;
+  const double r = front_radius(front);
+  const double r_stable = stable_radius_[net_.cell_face[c][k]];
+  if (!std::isfinite(r) || !std::isfinite(r_stable) || r < r_stable) return false;
+  t = cell_throat(c, k, true);
+  m = place_meniscus(t, r, par_.contact_angle);
+  return m.exists;
+}
+
 double PressureImbibition::front_radius(std::size_t c) const {
   return meniscus_radius_for_pressure(par_.surface_tension, pressure_[c]);
 }
@@ -498,19 +515,10 @@ void PressureImbibition::fire_instabilities() {
     // The menisci's liquid (on this cell's side of its throats) becomes the new pore's content.
     double v = 0;
     for (int k = 0; k < 4; ++k) {
-      const std::int64_t other = neighbour(c, k);
-      if (other == kNoCell) continue;
-      const std::size_t o = std::size_t(other);
-      if (state_[o] != PoreState::Saturated && state_[o] != PoreState::Reservoir) continue;
-      const double r = front_radius(o);
-      if (!std::isfinite(r)) continue;
-      // Only a meniscus the throat can hold (d1) holds liquid; below its d1 radius (an entry
-      // cell's suction in a wide throat, or a throat next to a wall) the cap formula leaves its
-      // domain (the cap reaches through the face, volume < 0).
-      const double r_stable = stable_radius_[net_.cell_face[c][k]];
-      if (!std::isfinite(r_stable) || r < r_stable) continue;
-      const Meniscus men = place_meniscus(cell_throat(c, int(k), true), r, theta);
-      if (!men.exists) continue;
+      std::size_t o = 0;
+      Throat t;
+      Meniscus men;
+      if (!held_meniscus(c, k, o, t, men)) continue;
       v += men.volume;
       if (state_[o] == PoreState::Reservoir) inflow_ += men.volume; else content_[o] -= men.volume;
     }
@@ -745,15 +753,10 @@ void PressureImbibition::grain_forces(std::vector<double>& force) const {
   for (std::size_t c = 0; c < net_.cells(); ++c) {
     if (state_[c] != PoreState::Empty) continue;
     for (int k = 0; k < 4; ++k) {
-      const std::int64_t o = neighbour(c, k);
-      if (o == kNoCell) continue;
-      const std::size_t a = std::size_t(o);
-      if (state_[a] != PoreState::Saturated && state_[a] != PoreState::Reservoir) continue;
-      const double r = front_radius(a);
-      if (!std::isfinite(r)) continue;
-      const Throat t = cell_throat(c, k, true);
-      const Meniscus m = place_meniscus(t, r, par_.contact_angle);
-      if (!m.exists) continue;
+      std::size_t a = 0;
+      Throat t;
+      Meniscus m;
+      if (!held_meniscus(c, k, a, t, m)) continue;
       const std::array<Vec3, 3> f = meniscus_grain_forces(t, m.axis_point, pressure_[a]);
       const auto& cv = net_.cell_vertex[c];
       int j = 0;

@@ -668,6 +668,26 @@ void check_vertex_labels(const PoreNetwork& net, const Packing& pk, const Domain
   EXPECT_GT(labelled, 0u);
 }
 
+namespace {
+
+// 200 grains in the box [0,4] x [0,5] x [0,3] closed by six walls (two tests use it).
+Packing closed_box_packing() {
+  return random_packing(200, {0.01, 0.01, 0.01}, {3.99, 4.99, 2.99}, 0.25, 18);
+}
+
+TriangulationInput closed_box_input(const Packing& pk) {
+  Domain d;
+  d.lo = {0, 0, 0};
+  d.hi = {4, 5, 3};
+  TriangulationInput in = input_of(pk, d, 2.0);
+  in.walls = {WallPlane{{0, 0, 0}, {1, 0, 0}}, WallPlane{{4, 0, 0}, {-1, 0, 0}},
+              WallPlane{{0, 0, 0}, {0, 1, 0}}, WallPlane{{0, 5, 0}, {0, -1, 0}},
+              WallPlane{{0, 0, 0}, {0, 0, 1}}, WallPlane{{0, 0, 3}, {0, 0, -1}}};
+  return in;
+}
+
+}  // namespace
+
 TEST(PoreNetworkWalls, VertexLabelsGiveThePositions) {
   Domain d;
   d.lo = {0, 0, 0};
@@ -677,15 +697,7 @@ TEST(PoreNetworkWalls, VertexLabelsGiveThePositions) {
   TriangulationInput in = input_of(pk, d, 2.5);
   in.walls = {WallPlane{{0, 0, 0}, {0, 0, 1}}, WallPlane{{0, 0, 1.2}, {0, 0, -1}}};
   check_vertex_labels(build_pore_network(in), pk, d, {0, 0, 0}, {5, 4, 1.2});
-  Domain box;
-  box.lo = {0, 0, 0};
-  box.hi = {4, 5, 3};
-  const Packing pb = random_packing(200, {0.01, 0.01, 0.01}, {3.99, 4.99, 2.99}, 0.25, 18);
-  TriangulationInput inb = input_of(pb, box, 2.0);
-  inb.walls = {WallPlane{{0, 0, 0}, {1, 0, 0}}, WallPlane{{4, 0, 0}, {-1, 0, 0}},
-               WallPlane{{0, 0, 0}, {0, 1, 0}}, WallPlane{{0, 5, 0}, {0, -1, 0}},
-               WallPlane{{0, 0, 0}, {0, 0, 1}}, WallPlane{{0, 0, 3}, {0, 0, -1}}};
-  const PoreNetwork nb = build_pore_network(inb);
+  const PoreNetwork nb = build_pore_network(closed_box_input(closed_box_packing()));
   std::size_t edge_feet = 0;  // feet on two walls (an edge of the box)
   for (const auto& p : nb.vertex_projection) edge_feet += (p[0] != 0) + (p[1] != 0) + (p[2] != 0) >= 2;
   EXPECT_GT(edge_feet, 0u);
@@ -696,14 +708,8 @@ TEST(PoreNetworkWalls, VertexLabelsGiveThePositions) {
 }
 
 TEST(PoreNetworkWalls, ClosedBoxOfSixWalls) {
-  Domain d;
-  d.lo = {0, 0, 0};
-  d.hi = {4, 5, 3};
-  const Packing pk = random_packing(200, {0.01, 0.01, 0.01}, {3.99, 4.99, 2.99}, 0.25, 18);
-  TriangulationInput in = input_of(pk, d, 2.0);
-  in.walls = {WallPlane{{0, 0, 0}, {1, 0, 0}}, WallPlane{{4, 0, 0}, {-1, 0, 0}},
-              WallPlane{{0, 0, 0}, {0, 1, 0}}, WallPlane{{0, 5, 0}, {0, -1, 0}},
-              WallPlane{{0, 0, 0}, {0, 0, 1}}, WallPlane{{0, 0, 3}, {0, 0, -1}}};
+  const Packing pk = closed_box_packing();
+  const TriangulationInput in = closed_box_input(pk);
   const PoreNetwork net = build_pore_network(in);
   EXPECT_LT(rel(total(net.cell_volume), 60.0), 1e-10);  // measured 1e-15
   double spheres = 0;
@@ -713,7 +719,7 @@ TEST(PoreNetworkWalls, ClosedBoxOfSixWalls) {
   for (std::size_t f = 0; f < net.faces(); ++f)
     if (net.face_cell[f][1] == kNoCell) outside_area += net.face_area[f];
   EXPECT_LT(rel(outside_area, 2 * (4.0 * 5.0 + 4.0 * 3.0 + 5.0 * 3.0)), 1e-10);  // measured 1e-15
-  check_faces(net, d);
+  check_faces(net, in.domain);
 }
 
 TEST(PoreNetworkFailures, ThinShellAndBadInputAreReported) {

@@ -149,6 +149,8 @@ class PressureImbibition {
   void update_fronts();
   void fire_instabilities();
   double front_radius(std::size_t c) const;  // r_men of a front / reservoir cell
+  // Empty cell c's meniscus in throat k from its liquid neighbour `front`, where that one holds one.
+  bool held_meniscus(std::size_t c, int k, std::size_t& front, Throat& t, Meniscus& m) const;
   double filling_pressure(std::size_t c) const;  // bound of a Filling cell's pressure
 
   PoreNetwork net_;
