@@ -26,6 +26,7 @@ void NeighbourSearch::run(SimulationState& s) {
     s.pending_contacts.clear();
     s.pending_wall_contacts.clear();
     s.pending_bridges.clear();
+    s.pending_bridge_values.clear();
     s.pending_records = false;
   } else {
     parallel::to_records(p, s.contacts, s.wall_contacts, records_, wall_records_);
@@ -74,13 +75,6 @@ void NeighbourSearch::run(SimulationState& s) {
 
 void PredictFreeVelocities::run(SimulationState& s) {
   Particles& p = s.particles;
-  StepStart& b = *start_;
-  b.x = p.x, b.y = p.y, b.z = p.z;
-  b.vx = p.vx, b.vy = p.vy, b.vz = p.vz, b.wx = p.wx, b.wy = p.wy, b.wz = p.wz;
-  b.walls = s.walls;
-  b.rx = s.contacts.rx, b.ry = s.contacts.ry, b.rz = s.contacts.rz;
-  b.wrx = s.wall_contacts.rx, b.wry = s.wall_contacts.ry, b.wrz = s.wall_contacts.rz;
-  b.velocities_saved = b.impulses_saved = true;
   const double gx = s.dt * s.gravity.x, gy = s.dt * s.gravity.y, gz = s.dt * s.gravity.z;
   for (std::size_t k = 0; k < p.size(); ++k) {
     if (p.inv_mass[k] == 0) continue;
@@ -238,7 +232,7 @@ void IntegratePositions::run(SimulationState& s) {
 }
 
 void add_dry_stages(Pipeline& pipeline, const scene::Scene& scene, const SimulationState& state,
-                    std::shared_ptr<parallel::Context> ctx, std::shared_ptr<StepStart> start, double rmax,
+                    std::shared_ptr<parallel::Context> ctx, double rmax,
                     double reach_limit) {
   bool moves = !scene.fixed;
   for (const Wall& w : state.walls) moves = moves || w.control == Wall::Control::Stress || norm(w.velocity) > 0;
@@ -247,7 +241,7 @@ void add_dry_stages(Pipeline& pipeline, const scene::Scene& scene, const Simulat
   for (double r : state.particles.radius) rmin = std::min(rmin, r);
   rmin = -ctx->comm.max(-rmin);
   pipeline.add(std::make_unique<NeighbourSearch>(ctx, state.domain, 2 * rmax, scene.search_margin * rmin, reach_limit));
-  pipeline.add(std::make_unique<PredictFreeVelocities>(start));
+  pipeline.add(std::make_unique<PredictFreeVelocities>());
   NlgsParameters prm;
   prm.dt = scene.dt;
   prm.friction = scene.friction;

@@ -32,6 +32,17 @@ bool before(std::uint32_t ai, std::uint32_t aj, std::uint32_t bi, std::uint32_t 
   return ai < bi || (ai == bi && aj < bj);
 }
 
+// A failure of the bridge law names the bridge (global ids of its grains).
+template <class F>
+double named(const Particles& p, std::uint32_t i, std::uint32_t j, F&& law_call) {
+  try {
+    return law_call();
+  } catch (const RuntimeFailure& e) {
+    throw RuntimeFailure("bridge between grains " + std::to_string(p.id[i]) + " and " + std::to_string(p.id[j]) + ": " +
+                         e.what());
+  }
+}
+
 void remove_marked(BridgeSet& b, const std::vector<char>& gone) {
   std::size_t kept = 0;
   for (std::size_t k = 0; k < b.size(); ++k) {
@@ -52,7 +63,7 @@ void CapillaryCohesion::run(SimulationState& s) {
     const std::uint32_t i = b.i[q], j = b.j[q];
     double n[3];
     b.gap[q] = pair_gap(domain_, p, i, j, n);
-    b.force[q] = law_->force(b.volume[q], b.gap[q], liquid::pair_radius(p.radius[i], p.radius[j]));
+    b.force[q] = named(p, i, j, [&] { return law_->force(b.volume[q], b.gap[q], liquid::pair_radius(p.radius[i], p.radius[j])); });
     // both sets are ordered by (i, j): one forward walk pairs them up
     while (k < c.size() && before(c.i[k], c.j[k], i, j)) ++k;
     if (k < c.size() && c.i[k] == i && c.j[k] == j) c.cohesion[k] = s.dt * b.force[q];
@@ -62,27 +73,19 @@ void CapillaryCohesion::run(SimulationState& s) {
 void BridgeUpdate::run(SimulationState& s) {
   // Formation first: it reads the films of ghost grains, which are current only until the
   // owners change them below.
-  // A failure leaves the liquid as the step found it, for the checkpoint of the step's start.
-  saved_bridges_ = s.bridges;
-  saved_film_ = s.particles.film;
-  try {
-    // Liquid above V_max goes to the films; what each grain gains is collected over the
-    // update and summed over its copies once, at the end.
-    film_change_.assign(s.particles.size(), 0.0);
-    form_bridges(s);
-    cap_volumes(s);
-    rupture_and_redistribute(s);
-    cap_volumes(s);
-    if (std::isinf(spec_.kappa)) equalise_pressures(s);
-    else if (spec_.kappa > 0) film_flow(s);
-    cap_volumes(s);
-    ctx_->ghosts.sum_over_copies(s.particles, film_change_, 1);
-    for (std::size_t k = 0; k < s.particles.owned; ++k) s.particles.film[k] += film_change_[k];
-  } catch (const RuntimeFailure&) {
-    s.bridges = saved_bridges_;
-    s.particles.film = saved_film_;
-    throw;
-  }
+  // (A failure leaves the liquid half updated; the driver checkpoints the step's start.)
+  // Liquid above V_max goes to the films; what each grain gains is collected over the
+  // update and summed over its copies once, at the end.
+  film_change_.assign(s.particles.size(), 0.0);
+  form_bridges(s);
+  cap_volumes(s);
+  rupture_and_redistribute(s);
+  cap_volumes(s);
+  if (std::isinf(spec_.kappa)) equalise_pressures(s);
+  else if (spec_.kappa > 0) film_flow(s);
+  cap_volumes(s);
+  ctx_->ghosts.sum_over_copies(s.particles, film_change_, 1);
+  for (std::size_t k = 0; k < s.particles.owned; ++k) s.particles.film[k] += film_change_[k];
 }
 
 void BridgeUpdate::form_bridges(SimulationState& s) {
@@ -109,6 +112,20 @@ void BridgeUpdate::form_bridges(SimulationState& s) {
   }
   ctx_->ghosts.sum_over_copies(p, per_grain_, 1);
   const double f = spec_.formation_fraction;
+  // A bridge below the formation floor is not formed: its shares stay in the films.
+  std::size_t kept = 0;
+  for (const auto& [i, j] : fresh) {
+    const double volume = f * p.film[i] / per_grain_[i] + f * p.film[j] / per_grain_[j];
+    const double floor = spec_.min_bridge_volume * std::pow(liquid::pair_radius(p.radius[i], p.radius[j]), 3);
+    if (volume >= floor) fresh[kept++] = {i, j};
+  }
+  const bool refused = ctx_->comm.any(kept < fresh.size());
+  fresh.resize(kept);
+  if (refused) {  // the bridges each grain did form (they may be held by other ranks)
+    formed_.assign(n, 0.0);
+    for (const auto& [i, j] : fresh) formed_[i] += 1, formed_[j] += 1;
+    ctx_->ghosts.sum_over_copies(p, formed_, 1);
+  }
   BridgeSet merged;
   merged.resize(b.size() + fresh.size());
   std::size_t a = 0, m = 0;
@@ -125,8 +142,11 @@ void BridgeUpdate::form_bridges(SimulationState& s) {
     }
   }
   std::swap(b, merged);
-  for (std::size_t k = 0; k < p.owned; ++k)
-    if (per_grain_[k] > 0) p.film[k] -= f * p.film[k];
+  for (std::size_t k = 0; k < p.owned; ++k) {
+    if (!(per_grain_[k] > 0)) continue;
+    if (!refused || formed_[k] == per_grain_[k]) p.film[k] -= f * p.film[k];
+    else p.film[k] -= f * p.film[k] * (formed_[k] / per_grain_[k]);
+  }
   s.formations += fresh.size();
 }
 
@@ -195,7 +215,9 @@ void BridgeUpdate::rupture_and_redistribute(SimulationState& s) {
     if (gone[q]) continue;
     const std::uint32_t i = b.i[q], j = b.j[q];
     if (!(per_grain_[W * i] > 0) && !(per_grain_[W * j] > 0)) continue;
-    const double pr = use_pressure ? law_->pressure(b.volume[q], b.gap[q], liquid::pair_radius(p.radius[i], p.radius[j])) : 0.0;
+    const double pr = use_pressure ? named(p, i, j, [&] {
+      return law_->pressure(b.volume[q], b.gap[q], liquid::pair_radius(p.radius[i], p.radius[j]));
+    }) : 0.0;
     const double* nq = &normals[3 * q];
     const double back[3] = {-nq[0], -nq[1], -nq[2]};
     wi[q] = per_grain_[W * i] > 0 ? weight(i, pr, nq) : 0.0;
@@ -236,7 +258,7 @@ void BridgeUpdate::film_flow(SimulationState& s) {
   for (std::size_t q = 0; q < b.size(); ++q) {
     const std::uint32_t i = b.i[q], j = b.j[q];
     const double R = liquid::pair_radius(p.radius[i], p.radius[j]);
-    b.pressure[q] = law_->pressure(b.volume[q], b.gap[q], R);
+    b.pressure[q] = named(p, i, j, [&] { return law_->pressure(b.volume[q], b.gap[q], R); });
     w[q] = 1.0 / (1.0 + 2 * hk * std::max(0.0, law_->pressure_slope(b.volume[q], b.gap[q], R)));
     per_grain_[2 * i] += w[q] * b.pressure[q], per_grain_[2 * i + 1] += w[q];
     per_grain_[2 * j] += w[q] * b.pressure[q], per_grain_[2 * j + 1] += w[q];
@@ -457,11 +479,14 @@ std::vector<parallel::BridgeRecord> initial_liquid(Particles& p, const Domain& d
       count[found.i[k]] += 1, count[found.j[k]] += 1;
     }
   std::vector<parallel::BridgeRecord> bridges;
-  std::vector<double> overflow(n, 0.0);
+  std::vector<double> overflow(n, 0.0), formed(n, 0.0);
   const double f = spec.formation_fraction;
   for (std::size_t k : pairs) {
     const std::uint32_t i = found.i[k], j = found.j[k];
     double v = f * p.film[i] / count[i] + f * p.film[j] / count[j];
+    if (!(v >= spec.min_bridge_volume * std::pow(liquid::pair_radius(p.radius[i], p.radius[j]), 3)))
+      continue;  // below the formation floor: the liquid stays in the films
+    formed[i] += 1, formed[j] += 1;
     const double vmax = law.max_volume(liquid::pair_radius(p.radius[i], p.radius[j]));
     if (v > vmax) {
       const double vi = share_of_first(v - vmax, p.radius[i], p.radius[j]);
@@ -472,7 +497,8 @@ std::vector<parallel::BridgeRecord> initial_liquid(Particles& p, const Domain& d
     bridges.push_back({std::min(p.id[i], p.id[j]), std::max(p.id[i], p.id[j]), v});
   }
   for (std::size_t k = 0; k < n; ++k) {
-    if (count[k] > 0) p.film[k] -= f * p.film[k];
+    if (count[k] > 0 && formed[k] == count[k]) p.film[k] -= f * p.film[k];
+    else if (formed[k] > 0) p.film[k] -= f * p.film[k] * (formed[k] / count[k]);
     p.film[k] += overflow[k];
   }
   std::sort(bridges.begin(), bridges.end(),

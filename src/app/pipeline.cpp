@@ -4,6 +4,8 @@
 
 #include <petscsys.h>
 
+#include "wetcd/core/errors.hpp"
+
 namespace wetcd {
 
 void Pipeline::add(std::unique_ptr<Stage> stage) {
@@ -34,13 +36,27 @@ bool Pipeline::has(const std::string& name) const {
   return false;
 }
 
-void Pipeline::run(SimulationState& state) {
+void Pipeline::run(SimulationState& state) { run(state, nullptr); }
+
+void Pipeline::run(SimulationState& state,
+                   const std::function<void(const SimulationState&, const std::string&)>& after_stage) {
   for (auto& e : entries_) {
     if (e.petsc_stage >= 0) PetscLogStagePush(e.petsc_stage);
     const auto t0 = std::chrono::steady_clock::now();
-    e.stage->run(state);
-    e.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    try {
+      e.stage->run(state);
+    } catch (const RuntimeFailure& failure) {  // name the stage and the step
+      if (e.petsc_stage >= 0) PetscLogStagePop();
+      throw RuntimeFailure("stage " + e.stage->name() + " of step " + std::to_string(state.step + 1) + ": " +
+                           failure.what());
+    }
+    const auto t1 = std::chrono::steady_clock::now();
+    e.seconds += std::chrono::duration<double>(t1 - t0).count();
     if (e.petsc_stage >= 0) PetscLogStagePop();
+    if (after_stage) {
+      after_stage(state, e.stage->name());
+      check_seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+    }
   }
 }
 
@@ -53,6 +69,7 @@ std::vector<std::string> Pipeline::stage_names() const {
 std::vector<std::pair<std::string, double>> Pipeline::timings() const {
   std::vector<std::pair<std::string, double>> t;
   for (const auto& e : entries_) t.emplace_back(e.stage->name(), e.seconds);
+  if (check_seconds_ > 0) t.emplace_back("finite_check", check_seconds_);
   return t;
 }
 

@@ -1,5 +1,7 @@
 #include "wetcd/app/pressure_stages.hpp"
 
+#include "wetcd/app/non_finite_guard.hpp"
+
 #include <algorithm>
 
 #include "wetcd/core/errors.hpp"
@@ -74,6 +76,20 @@ void PoreLiquidUpdate::run(SimulationState& s) {
       c.followed.assign(x.begin(), x.end());
     } else {
       model_->step(s.dt);
+    }
+    // Inside the try, so that the liquid goes back to the step's start with the rest of the state.
+    const std::pair<const char*, const std::vector<double>*> fields[] = {
+        {"liquid content", &model_->content()}, {"liquid pressure", &model_->pressure()}};
+    for (const auto& [name, values] : fields) {
+      const std::size_t c = first_non_finite(*values);
+      if (c < values->size())
+        throw RuntimeFailure(std::string("non-finite ") + name + " " + std::to_string((*values)[c]) + " of pore cell " +
+                             std::to_string(c));
+    }
+    if (coupling_) {
+      const std::size_t k = first_non_finite(coupling_->force);
+      if (k < coupling_->force.size())
+        throw RuntimeFailure("non-finite liquid force on grain " + std::to_string(coupling_->positions.ids()[k / 3]));
     }
   } catch (const RuntimeFailure&) {
     model_->restore(saved_);

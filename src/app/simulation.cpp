@@ -10,6 +10,7 @@
 #include <numbers>
 #include <numeric>
 
+#include "wetcd/app/non_finite_guard.hpp"
 #include "wetcd/app/pendular_stages.hpp"
 #include "wetcd/app/pressure_stages.hpp"
 #include "wetcd/pores/triangulation.hpp"
@@ -119,9 +120,20 @@ Simulation::Simulation(scene::Scene scene, RunOptions options, MPI_Comm comm)
       state_.pending_bridges = initial_liquid(state_.particles, state_.domain, state_.walls, scene_.liquid, *law_,
                                               scene_.search_margin * rmin_all, scene_.file, dry);
       state_.pending_records = true;
+      // Their pressure and force at the set-up positions (every rank holds every grain here).
+      const Particles& p = state_.particles;
+      auto index = [&](std::uint64_t id) {
+        return std::uint32_t(std::lower_bound(p.id.begin(), p.id.end(), id) - p.id.begin());
+      };
+      for (const auto& b : state_.pending_bridges) {
+        const std::uint32_t i = index(b.lo), j = index(b.hi);
+        double n[3];
+        const double gap = pair_gap(state_.domain, p, i, j, n), R = liquid::pair_radius(p.radius[i], p.radius[j]);
+        state_.pending_bridge_values.emplace_back(law_->pressure(b.volume, gap, R), law_->force(b.volume, gap, R));
+      }
     }
   }
-  if (!options_.restart.empty()) glue_to_walls();
+  if (!options_.restart.empty()) restore_glue(restart_record);
   if (pressure_model()) {
     build_pore_liquid();
     if (!options_.restart.empty()) restore_pore_liquid(restart_record);
@@ -146,12 +158,12 @@ Simulation::Simulation(scene::Scene scene, RunOptions options, MPI_Comm comm)
   const double bin_edge = 2 * rmax + std::max(scene_.search_margin * rmin, liquid_reach(rmax)) + skin;
   ctx_ = std::make_shared<parallel::Context>(comm_, state_.domain, bin_edge);
   ctx_->imbalance_threshold = scene_.imbalance_threshold;
+  guard_ = std::make_unique<NonFiniteGuard>(ctx_->comm);
   ctx_->rebalance_every = scene_.rebalance_every;
   // A restart on the rank count that wrote the checkpoint continues with its partition.
   const bool same_partition = saved_ranks == ranks_ && ctx_->decomposition.adopt(saved_owners);
   distribute(!same_partition);
-  step_start_ = std::make_shared<StepStart>();
-  add_dry_stages(pipeline_, scene_, state_, ctx_, step_start_, rmax, bin_edge - 2 * rmax);
+  add_dry_stages(pipeline_, scene_, state_, ctx_, rmax, bin_edge - 2 * rmax);
   if (pendular()) add_pendular_stages(pipeline_, scene_, ctx_, law_, state_.domain);
   if (pressure_model()) {
     if (pore_coupling_) {
@@ -327,6 +339,32 @@ void Simulation::glue_to_walls() {
   std::sort(state_.glued.begin(), state_.glued.end());
 }
 
+void Simulation::restore_glue(const io::StateRecord& r) {
+  if (r.glued_wall.empty()) {
+    // A checkpoint written before the glued set was stored: recompute it from the positions
+    // (exact only while no free grain has come within a wall's glue_depth).
+    if (rank_ == 0 && std::any_of(scene_.walls.begin(), scene_.walls.end(), [](const auto& w) { return w.glue_depth > 0; }))
+      std::fprintf(stderr, "wetcd: %s: checkpoint without /particles/glued_wall (an older version wrote it): the "
+                   "glued grains are found again from the positions; the restart may not continue bitwise\n",
+                   options_.restart.c_str());
+    glue_to_walls();
+    return;
+  }
+  // The set the run started with, kept as it was: positions and velocities stay as written.
+  Particles& p = state_.particles;
+  state_.glued.clear();
+  for (std::size_t k = 0; k < r.glued_wall.size(); ++k) {
+    if (r.glued_wall[k] < 0) continue;
+    if (!(scene_.walls[r.glued_wall[k]].glue_depth > 0))
+      throw InputError(options_.restart + ": particle " + std::to_string(r.id[k]) + " is glued to wall '" +
+                       state_.walls[r.glued_wall[k]].name + "', which the scene gives no glue_depth");
+    state_.glued.emplace_back(r.id[k], std::uint32_t(r.glued_wall[k]));
+  }
+  std::sort(state_.glued.begin(), state_.glued.end());
+  for (std::size_t k = 0; k < p.size(); ++k)
+    if (state_.glued_wall(p.id[k]) >= 0) p.inv_mass[k] = p.inv_inertia[k] = 0;
+}
+
 double Simulation::liquid_reach(double rmax) const {
   // The longest a bridge can be stretched: the rupture gap of the largest bridge on the largest grains.
   return law_ ? law_->rupture_gap(law_->max_volume(rmax), rmax) : 0.0;
@@ -351,11 +389,16 @@ void Simulation::distribute(bool partition) {
   for (const auto& r : state_.pending_wall_contacts)
     if (owned(r.particle)) walls.push_back(r);
   std::vector<parallel::BridgeRecord> bridges;
-  for (const auto& r : state_.pending_bridges)
-    if (owned(r.lo)) bridges.push_back(r);
+  std::vector<std::pair<double, double>> bridge_values;
+  for (std::size_t k = 0; k < state_.pending_bridges.size(); ++k)
+    if (owned(state_.pending_bridges[k].lo)) {
+      bridges.push_back(state_.pending_bridges[k]);
+      bridge_values.push_back(state_.pending_bridge_values[k]);
+    }
   state_.pending_contacts.swap(contacts);
   state_.pending_wall_contacts.swap(walls);
   state_.pending_bridges.swap(bridges);
+  state_.pending_bridge_values.swap(bridge_values);
   p = std::move(mine);
 }
 
@@ -450,6 +493,7 @@ void Simulation::restore(const io::StateRecord& r) {
     p.film = r.film_volume;
     const std::size_t nb = r.bridge_volume.size();
     state_.pending_bridges.resize(nb);
+    state_.pending_bridge_values.resize(nb);
     for (std::size_t k = 0; k < nb; ++k) {
       const std::uint64_t lo = r.bridge_ids[2 * k], hi = r.bridge_ids[2 * k + 1];
       known(lo);
@@ -457,6 +501,7 @@ void Simulation::restore(const io::StateRecord& r) {
       if (!(lo < hi)) throw InputError(f + ": bridge " + std::to_string(k) + " is not ordered by ids");
       if (!(r.bridge_volume[k] >= 0)) throw InputError(f + ": bridge " + std::to_string(k) + " has a negative volume");
       state_.pending_bridges[k] = {lo, hi, r.bridge_volume[k]};
+      state_.pending_bridge_values[k] = {r.bridge_pressure[k], r.bridge_force[k]};
     }
   }
   state_.pending_records = true;
@@ -501,7 +546,14 @@ void Simulation::validate_initial_state() const {
 }
 
 void Simulation::step() {
-  pipeline_.run(state_);
+  // The state the step starts from, kept for the checkpoint of a failure (copy assignment:
+  // the arrays keep their capacity, so this allocates only while the problem grows).
+  step_start_state_ = state_;
+  if (ranks_ > 1) {
+    const auto& owners = ctx_->decomposition.owners();
+    step_start_owners_.assign(owners.begin(), owners.end());
+  }
+  pipeline_.run(state_, [this](const SimulationState& s, const std::string& stage) { guard_->check(s, stage); });
   ++state_.step;
 }
 
@@ -638,7 +690,7 @@ std::vector<double> Simulation::series_row(double wall_seconds) {
   return v;
 }
 
-io::StateRecord Simulation::record(bool from_step_start) const {
+io::StateRecord Simulation::record(bool at_failure) const {
   const Particles& p = state_.particles;
   const parallel::Communicator& comm = ctx_->comm;
   const int P = comm.size();
@@ -648,24 +700,22 @@ io::StateRecord Simulation::record(bool from_step_start) const {
   auto target = [&](std::uint64_t id) {
     return total == 0 ? 0 : int(std::min<std::uint64_t>(P - 1, (unsigned __int128)id * P / total));
   };
-  const StepStart* b = from_step_start && step_start_ && step_start_->velocities_saved ? step_start_.get() : nullptr;
-  const StepStart* bi = b && b->impulses_saved ? b : nullptr;
   std::vector<std::vector<parallel::ParticleRecord>> out(P);
   for (std::size_t k = 0; k < n; ++k) {
-    parallel::ParticleRecord r = parallel::pack(p, k);
-    if (b) {
-      r.x = b->x[k], r.y = b->y[k], r.z = b->z[k];
-      r.vx = b->vx[k], r.vy = b->vy[k], r.vz = b->vz[k], r.wx = b->wx[k], r.wy = b->wy[k], r.wz = b->wz[k];
-    }
+    const parallel::ParticleRecord r = parallel::pack(p, k);
     out[target(r.id)].push_back(r);
   }
   std::vector<std::vector<parallel::ContactRecord>> out_contacts(P);
   const ContactSet& c = state_.contacts;
-  for (std::size_t k = 0; k < c.size(); ++k) {
+  // Before the first neighbour search (or where nothing moves) the per-pair state is still
+  // held as the records of the set-up or the checkpoint.
+  const bool pending = state_.pending_records;
+  for (std::size_t k = 0; pending && k < state_.pending_contacts.size(); ++k)
+    out_contacts[target(state_.pending_contacts[k].lo)].push_back(state_.pending_contacts[k]);
+  for (std::size_t k = 0; !pending && k < c.size(); ++k) {
     const std::uint64_t a = p.id[c.i[k]], bb = p.id[c.j[k]];
     const double sign = a < bb ? 1.0 : -1.0;
-    const double rx = bi ? bi->rx[k] : c.rx[k], ry = bi ? bi->ry[k] : c.ry[k], rz = bi ? bi->rz[k] : c.rz[k];
-    const parallel::ContactRecord rec{std::min(a, bb), std::max(a, bb), sign * rx, sign * ry, sign * rz};
+    const parallel::ContactRecord rec{std::min(a, bb), std::max(a, bb), sign * c.rx[k], sign * c.ry[k], sign * c.rz[k]};
     out_contacts[target(rec.lo)].push_back(rec);
   }
   struct BridgeRow {
@@ -673,7 +723,13 @@ io::StateRecord Simulation::record(bool from_step_start) const {
     double volume, pressure, force;
   };
   std::vector<std::vector<BridgeRow>> out_bridges(P);
-  if (pendular()) {
+  if (pendular() && pending) {
+    for (std::size_t k = 0; k < state_.pending_bridges.size(); ++k) {
+      const parallel::BridgeRecord& b = state_.pending_bridges[k];
+      const auto [pressure, force] = state_.pending_bridge_values[k];
+      out_bridges[target(b.lo)].push_back({b.lo, b.hi, b.volume, pressure, force});
+    }
+  } else if (pendular()) {
     const BridgeSet& br = state_.bridges;
     for (std::size_t k = 0; k < br.size(); ++k) {
       const std::uint32_t i = br.i[k], j = br.j[k];
@@ -687,9 +743,10 @@ io::StateRecord Simulation::record(bool from_step_start) const {
   }
   std::vector<std::vector<parallel::WallContactRecord>> out_walls(P);
   const WallContactSet& w = state_.wall_contacts;
-  for (std::size_t k = 0; k < w.size(); ++k) {
-    const parallel::WallContactRecord rec{p.id[w.particle[k]], w.wall[k], bi ? bi->wrx[k] : w.rx[k],
-                                          bi ? bi->wry[k] : w.ry[k], bi ? bi->wrz[k] : w.rz[k]};
+  for (std::size_t k = 0; pending && k < state_.pending_wall_contacts.size(); ++k)
+    out_walls[target(state_.pending_wall_contacts[k].particle)].push_back(state_.pending_wall_contacts[k]);
+  for (std::size_t k = 0; !pending && k < w.size(); ++k) {
+    const parallel::WallContactRecord rec{p.id[w.particle[k]], w.wall[k], w.rx[k], w.ry[k], w.rz[k]};
     out_walls[target(rec.particle)].push_back(rec);
   }
   std::vector<parallel::ParticleRecord> particles;
@@ -723,6 +780,7 @@ io::StateRecord Simulation::record(bool from_step_start) const {
     r.velocity.insert(r.velocity.end(), {q.vx, q.vy, q.vz});
     r.angular_velocity.insert(r.angular_velocity.end(), {q.wx, q.wy, q.wz});
     if (pendular()) r.film_volume.push_back(q.film);
+    r.glued_wall.push_back(state_.glued_wall(q.id));
   }
   for (const auto& q : bridges) {
     r.bridge_ids.insert(r.bridge_ids.end(), {q.lo, q.hi});
@@ -744,8 +802,11 @@ io::StateRecord Simulation::record(bool from_step_start) const {
     if (rank_ == 0) fill_pore_record(r);
   }
   if (rank_ == 0) {  // the walls and the partition are the same on every rank; rank 0 writes them
-    r.bin_owner.assign(ctx_->decomposition.owners().begin(), ctx_->decomposition.owners().end());
-    for (const Wall& wall : b ? b->walls : state_.walls) {
+    // At a failure: the partition the failed step started with (its neighbour search may have
+    // chosen a new one, which takes effect only at the next step's migration).
+    if (at_failure && ranks_ > 1) r.bin_owner = step_start_owners_;
+    else r.bin_owner.assign(ctx_->decomposition.owners().begin(), ctx_->decomposition.owners().end());
+    for (const Wall& wall : state_.walls) {
       r.wall_name.push_back(wall.name);
       for (int a = 0; a < 3; ++a) {
         r.wall_position.push_back(wall.point[a]);
@@ -757,11 +818,11 @@ io::StateRecord Simulation::record(bool from_step_start) const {
   return r;
 }
 
-void Simulation::write_checkpoint(bool from_step_start) {
+void Simulation::write_checkpoint(bool at_failure) {
   // Moving grains: the network is rebuilt at the positions written, so that a restart, which
   // triangulates those positions, continues on the same network.
-  if (pore_coupling_ && !from_step_start) pore_coupling_->rebuild_now(*imbibition_, state_.particles, ctx_->comm);
-  io::write_state_file(numbered(options_.output_dir, "checkpoint", state_.step), record(from_step_start), comm_, true);
+  if (pore_coupling_ && !at_failure) pore_coupling_->rebuild_now(*imbibition_, state_.particles, ctx_->comm);
+  io::write_state_file(numbered(options_.output_dir, "checkpoint", state_.step), record(at_failure), comm_, true);
 }
 
 void Simulation::write_snapshot() {
@@ -908,6 +969,7 @@ int Simulation::run() {
     try {
       step();
     } catch (const RuntimeFailure& e) {
+      state_ = step_start_state_;  // the last good step, which a restart repeats
       write_checkpoint(true);
       write_profile();
       if (rank_ == 0)

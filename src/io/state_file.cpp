@@ -32,7 +32,7 @@ std::string size_problem(const char* what, std::size_t got, std::size_t rows, st
 }
 
 // Empty when this rank's record can be written; otherwise what is inconsistent.
-std::string layout_problem(const StateRecord& s, bool film_in_file) {
+std::string layout_problem(const StateRecord& s, bool film_in_file, bool glue_in_file) {
   const std::size_t n = s.id.size();
   const std::size_t k = s.wall_contact_particle.size();
   const std::size_t w = s.wall_name.size();
@@ -43,6 +43,7 @@ std::string layout_problem(const StateRecord& s, bool film_in_file) {
         size_problem("velocity", s.velocity.size(), n, 3, "particles"),
         size_problem("angular_velocity", s.angular_velocity.size(), n, 3, "particles"),
         size_problem("radius", s.radius.size(), n, 1, "particles"),
+        glue_in_file ? size_problem("glued_wall", s.glued_wall.size(), n, 1, "particles") : std::string(),
         film_in_file ? size_problem("film_volume", s.film_volume.size(), n, 1, "particles")
                      : std::string(),
         size_problem("contact_impulse", s.contact_impulse.size(), m, 3, "contacts"),
@@ -59,7 +60,7 @@ std::string layout_problem(const StateRecord& s, bool film_in_file) {
   return "";
 }
 
-void write_datasets(Hdf5File& file, const StateRecord& s, bool film_in_file) {
+void write_datasets(Hdf5File& file, const StateRecord& s, bool film_in_file, bool glue_in_file) {
   MPI_Comm comm = file.comm();
   const RowRange particles = distribute_rows(comm, s.id.size());
   file.create_group("/particles");
@@ -68,6 +69,7 @@ void write_datasets(Hdf5File& file, const StateRecord& s, bool film_in_file) {
   file.write_2d<double>("/particles/velocity", s.velocity, 3, particles);
   file.write_2d<double>("/particles/angular_velocity", s.angular_velocity, 3, particles);
   file.write_1d<double>("/particles/radius", s.radius, particles);
+  if (glue_in_file) file.write_1d<std::int32_t>("/particles/glued_wall", s.glued_wall, particles);
   if (film_in_file) file.write_1d<double>("/particles/film_volume", s.film_volume, particles);
 
   const RowRange contacts = distribute_rows(comm, s.contact_ids.size() / 2);
@@ -227,6 +229,8 @@ StateRecord read_open_file(const Hdf5File& file, std::string& label) {
   s.velocity = reader.table<double>("/particles/velocity", 3, n);
   s.angular_velocity = reader.table<double>("/particles/angular_velocity", 3, n);
   s.radius = reader.table<double>("/particles/radius", 0, n);
+  if (file.exists("/particles/glued_wall"))
+    s.glued_wall = reader.table<std::int32_t>("/particles/glued_wall", 0, n);
   if (file.exists("/particles/film_volume"))
     s.film_volume = reader.table<double>("/particles/film_volume", 0, n);
 
@@ -267,6 +271,10 @@ StateRecord read_open_file(const Hdf5File& file, std::string& label) {
 
   if (file.exists("/decomposition/bin_owner")) s.bin_owner = file.read<std::int32_t>("/decomposition/bin_owner");
 
+  for (std::int32_t wall : s.glued_wall)
+    if (wall < -1 || wall >= std::int32_t(w))
+      reader.fail("dataset /particles/glued_wall holds " + std::to_string(wall) + ", expected -1 or a row of /walls (" +
+                  std::to_string(w) + " rows)");
   for (std::uint32_t wall : s.wall_contact_wall)
     if (wall >= w)
       reader.fail("dataset /wall_contacts/wall refers to wall " + std::to_string(wall) +
@@ -285,7 +293,8 @@ void write_state_file(const std::string& path, const StateRecord& s, MPI_Comm co
   // Refuse on every rank together, or the others would wait forever in the collective writes.
   const parallel::Communicator c(comm);
   const bool has_film = c.any(!s.film_volume.empty());
-  const std::string problem = layout_problem(s, has_film);
+  const bool has_glue = c.any(!s.glued_wall.empty());
+  const std::string problem = layout_problem(s, has_film, has_glue);
   const bool all_fine = c.all(problem.empty());
   if (!all_fine)
     throw std::invalid_argument(
@@ -296,7 +305,7 @@ void write_state_file(const std::string& path, const StateRecord& s, MPI_Comm co
   try {
     Hdf5File file(temporary, comm, Hdf5File::Mode::CreateTruncate);
     write_root_attributes(file, s, kind);
-    write_datasets(file, s, has_film != 0);
+    write_datasets(file, s, has_film, has_glue);
     // Last, so that a reader finding it knows every dataset before it was written.
     file.write_attribute<std::uint32_t>("/", "complete", kComplete);
     file.close();

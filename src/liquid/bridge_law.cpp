@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -66,6 +67,12 @@ double BridgeLaw::table_pressure(double v, double g) const {
   double stretch = 1;  // small-bridge similarity below the table
   if (v < vmin) {
     stretch = std::sqrt(vmin / v);
+    if (!std::isfinite(stretch))  // V below about 1e-308 V_table_min (liquid.min_bridge_volume keeps bridges above)
+      throw RuntimeFailure("a liquid bridge holds V/R^3 = " + [&] {
+        char buf[32];
+        std::snprintf(buf, sizeof buf, "%g", v);
+        return std::string(buf);
+      }() + ", too little for the small-bridge similarity of the Laplace pressure (non-finite); raise liquid.min_bridge_volume");
     v = vmin;
     g *= stretch;
   }

@@ -55,8 +55,8 @@ std::uint64_t Communicator::exclusive_sum(std::uint64_t v) const {
 
 void Communicator::barrier() const { MPI_Barrier(comm_); }
 
-void Communicator::broadcast_bytes(void* data, std::size_t bytes) const {
-  if (size_ > 1 && bytes > 0) MPI_Bcast(data, int(bytes), MPI_BYTE, 0, comm_);
+void Communicator::broadcast_bytes(void* data, std::size_t bytes, int root) const {
+  if (size_ > 1 && bytes > 0) MPI_Bcast(data, int(bytes), MPI_BYTE, root, comm_);
 }
 
 void Communicator::exchange_flat_bytes(const void* send, const std::vector<std::size_t>& send_counts, void* recv,
@@ -79,6 +79,21 @@ void Communicator::broadcast(std::string& s) const {
   broadcast(&size, 1);
   s.resize(size);
   broadcast(s.data(), size);
+}
+
+std::string Communicator::first_non_empty(const std::string& mine) const {
+  if (size_ == 1) return mine;
+  std::vector<int> has(size_);
+  all_gather(mine.empty() ? 0 : 1, has);
+  int root = 0;
+  while (root < size_ && has[root] == 0) ++root;
+  if (root == size_) return {};
+  std::string s = mine;
+  std::uint64_t size = s.size();
+  broadcast_bytes(&size, sizeof size, root);
+  s.resize(size);
+  broadcast_bytes(s.data(), size, root);
+  return s;
 }
 
 bool Communicator::any(bool v) const {

@@ -116,6 +116,14 @@ std::vector<Parameter> build_table() {
        "to the films of its two grains."},
       {"liquid.threshold_volume", VT::Real, "0", "R^3", B::NonNegative, false,
        "V_c: a bridge exerts its capillary force only from this volume on (units of R^3)."},
+      {"liquid.min_bridge_volume", VT::Real, "1e-150", "R^3", B::Positive, false,
+       "A new bridge forms only where it would hold at least this volume (units of R^3, R the pair's harmonic "
+       "mean radius); below it the liquid stays in the two films. A numerical floor: parcels of liquid that "
+       "rupture and redistribution keep splitting reach the smallest doubles (a film of 3e-316 in "
+       "input/shear_cell.yaml at step 19479), where the Laplace pressure's small-bridge similarity "
+       "sqrt(V_table_min / V) and its slope (V^-3/2) overflow. The default lies far below any physical bridge and "
+       "far above that range. (A bridge at contact pulls with 2 pi R gamma cos(theta) whatever its volume; to "
+       "give small bridges no force, set liquid.threshold_volume.)"},
       {"liquid.formation_fraction", VT::Real, "1", "-", B::Positive, false,
        "Fraction of each grain's film that goes into the bridges the grain forms in a step (split equally "
        "among them), in (0, 1]."},
@@ -245,6 +253,10 @@ std::string scene_keys_markdown() {
         "| `capillary_force` | force | sum of the bridges' capillary forces at the last step's start |\n"
         "| `film_flow_slowed` | - | grain-steps since the previous row whose film flow was slowed so that no bridge "
         "gave more than a quarter of its volume (finite kappa) |\n"
+        "\nEvery snapshot and checkpoint holds `/particles/glued_wall` (N, int32): the index into `/walls` of the "
+        "wall a grain is glued to (`walls[].glue_depth`), -1 for a free grain. The set is chosen once, at the start "
+        "of a run; a restart takes it from the checkpoint (an older checkpoint without it: found again from the "
+        "positions, with a warning).\n"
         "\nSnapshots and checkpoints of pendular scenes hold `/particles/film_volume` and `/bridges/ids` (B x 2, "
         "lower id first), `/bridges/volume`, `/bridges/pressure` (Laplace pressure at the written positions) and "
         "`/bridges/force` (capillary force at the step's start gap).\n"

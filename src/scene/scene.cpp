@@ -232,11 +232,35 @@ void apply_override(const Context& ctx, YAML::Node root, const std::string& assi
 
 Vec3 vec(const YAML::Node& n) { return {n[0].as<double>(), n[1].as<double>(), n[2].as<double>()}; }
 
-void canonical_lines(const YAML::Node& n, const std::string& path, std::vector<std::string>& out) {
+// table_path: the key in the parameter table ("walls[].stress" for every wall's stress); empty
+// where the node lies below a parameter.
+void canonical_lines(const YAML::Node& n, const std::string& path, const std::string& table_path,
+                     std::vector<std::string>& out);
+
+// A key at its default is left out of the fingerprint, so that a key added to the table later (at
+// a default that keeps the old behaviour) does not make older checkpoints another scene's.
+bool at_default(const YAML::Node& n, const std::string& path, const std::string& table_path) {
+  if (table_path.empty()) return false;
+  const Parameter* p = find_parameter(table_path);
+  if (!p || !p->fallback) return false;
+  std::vector<std::string> value, fallback;
+  canonical_lines(n, path, "", value);
+  canonical_lines(YAML::Load(*p->fallback), path, "", fallback);
+  return value == fallback;
+}
+
+void canonical_lines(const YAML::Node& n, const std::string& path, const std::string& table_path,
+                     std::vector<std::string>& out) {
+  if (at_default(n, path, table_path)) return;
   if (n.IsMap()) {
-    for (const auto& kv : n) canonical_lines(kv.second, path + "." + kv.first.as<std::string>(), out);
+    for (const auto& kv : n) {
+      const std::string key = kv.first.as<std::string>();
+      canonical_lines(kv.second, path + "." + key, table_path.empty() ? "" : table_path + "." + key, out);
+    }
   } else if (n.IsSequence()) {
-    for (std::size_t k = 0; k < n.size(); ++k) canonical_lines(n[k], path + "[" + std::to_string(k) + "]", out);
+    const bool items = table_path == "walls";  // the one list whose items hold parameters
+    for (std::size_t k = 0; k < n.size(); ++k)
+      canonical_lines(n[k], path + "[" + std::to_string(k) + "]", items ? "walls[]" : "", out);
   } else if (n.IsScalar()) {
     // Numbers compare by value (1e-3 and 0.001 are the same scene).
     double v = 0;
@@ -256,7 +280,7 @@ std::string physics_fingerprint(const YAML::Node& resolved) {
   for (const auto& kv : resolved) {
     const std::string key = kv.first.as<std::string>();
     if (key == "time" || key == "output" || key == "solver" || key == "parallel") continue;
-    canonical_lines(kv.second, key, lines);
+    canonical_lines(kv.second, key, key, lines);
   }
   std::sort(lines.begin(), lines.end());
   std::uint64_t h = 1469598103934665603ull;  // FNV-1a
@@ -452,6 +476,9 @@ Scene build(const Context& ctx, YAML::Node root, const std::string& scene_dir) {
   L.threshold_volume = lq["threshold_volume"].as<double>();
   if (!(L.threshold_volume < L.max_bridge_volume))
     ctx.fail("liquid.threshold_volume", "must be below liquid.max_bridge_volume");
+  L.min_bridge_volume = lq["min_bridge_volume"].as<double>();
+  if (!(L.min_bridge_volume < L.max_bridge_volume))
+    ctx.fail("liquid.min_bridge_volume", "must be below liquid.max_bridge_volume");
   L.formation_fraction = lq["formation_fraction"].as<double>();
   if (!(L.formation_fraction <= 1)) ctx.fail("liquid.formation_fraction", "expected a value in (0, 1]");
   const std::string rule = lq["redistribution"].as<std::string>();

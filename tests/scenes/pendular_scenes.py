@@ -37,6 +37,16 @@ def mpirun_ok(wetcd_exe, n, args, timeout=900):
     return proc.stdout
 
 
+def run_on_ranks(wetcd_exe, ranks, args, timeout=1500):
+    """wetcd ARGS alone (ranks == 1) or under mpirun -n RANKS; fails the test unless it exits 0."""
+    command = [str(wetcd_exe), *map(str, args)]
+    if ranks > 1:
+        command = [MPIRUN, "--oversubscribe", "--allow-run-as-root", "-n", str(ranks), *command]
+    proc = subprocess.run(command, capture_output=True, text=True, timeout=timeout, stdin=subprocess.DEVNULL)
+    assert proc.returncode == 0, (ranks, args, proc.stdout[-1000:], proc.stderr[-2000:])
+    return proc.stdout
+
+
 def read_liquid(path):
     """One snapshot or checkpoint: grains in id order, bridges as written (sorted by ids)."""
     with h5py.File(path, "r") as f:

@@ -53,6 +53,16 @@ TEST(Scene, FingerprintIgnoresKeyOrderAndSolverButNotPhysics) {
   EXPECT_NE(a.physics_hash, c.physics_hash);
 }
 
+TEST(Scene, FingerprintLeavesOutKeysAtTheirDefault) {
+  // A key added to the table later, at a default that keeps the old behaviour, must not turn
+  // older checkpoints into another scene's: a key written at its default hashes as if absent.
+  const auto a = wetcd::scene::parse_scene(kBase, "a.yaml");
+  const auto b = wetcd::scene::parse_scene(kBase, "b.yaml", {"liquid.min_bridge_volume=1e-150", "contact.friction=0.3"});
+  EXPECT_EQ(a.physics_hash, b.physics_hash);
+  const auto c = wetcd::scene::parse_scene(kBase, "c.yaml", {"liquid.min_bridge_volume=1e-100"});
+  EXPECT_NE(a.physics_hash, c.physics_hash);
+}
+
 TEST(Scene, ErrorsNameFileAndKey) {
   try {
     wetcd::scene::parse_scene(kBase, "bad.yaml", {"solver.tolerance=-1"});

@@ -13,16 +13,6 @@
 
 namespace wetcd {
 
-// What the step started from, kept so that a failing step can still be checkpointed.
-struct StepStart {
-  std::vector<double> x, y, z, vx, vy, vz, wx, wy, wz;
-  std::vector<Wall> walls;
-  std::vector<double> rx, ry, rz;  // warm-start impulses of this step's contacts
-  std::vector<double> wrx, wry, wrz;
-  bool velocities_saved = false;  // set by predict
-  bool impulses_saved = false;    // set by predict
-};
-
 // Moves grains to the owners of their bins (repartitioning when the load is uneven), orders
 // the owned grains along the space-filling curve, builds the ghost layer, and finds this
 // step's contacts by linked cells, warm-started from last step's impulses (matched by ids).
@@ -51,12 +41,8 @@ class NeighbourSearch : public Stage {
 // dt * stress * area / mass along their normal.
 class PredictFreeVelocities : public Stage {
  public:
-  explicit PredictFreeVelocities(std::shared_ptr<StepStart> start) : start_(std::move(start)) {}
   std::string name() const override { return "predict"; }
   void run(SimulationState& s) override;
-
- private:
-  std::shared_ptr<StepStart> start_;
 };
 
 // Block Gauss-Seidel: NLGS sweeps inside the rank, then ghost corrections summed into their
@@ -106,7 +92,7 @@ class IntegratePositions : public Stage {
 // Builds the pipeline a dry scene needs: nothing moves when all grains are fixed and no wall
 // moves, so such a scene gets no contact solve.
 void add_dry_stages(Pipeline& pipeline, const scene::Scene& scene, const SimulationState& state,
-                    std::shared_ptr<parallel::Context> ctx, std::shared_ptr<StepStart> start, double rmax,
+                    std::shared_ptr<parallel::Context> ctx, double rmax,
                     double reach_limit);
 
 }  // namespace wetcd

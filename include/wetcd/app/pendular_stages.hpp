@@ -50,9 +50,8 @@ class BridgeUpdate : public Stage {
   Domain domain_;
   // scratch reused every step (no allocation in the time-step loop once sizes have settled)
   std::vector<double> per_grain_, film_change_, slowdown_, normals_, total_weight_, weight_i_, weight_j_;
+  std::vector<double> formed_;  // bridges each grain formed this step (when the floor refused some)
   std::vector<char> gone_;
-  BridgeSet saved_bridges_;
-  std::vector<double> saved_film_;
 };
 
 // Surface gap and unit normal i -> j of a pair at the current positions (minimum image).

@@ -10,6 +10,7 @@
 #include <mpi.h>
 
 #include "wetcd/app/dry_stages.hpp"
+#include "wetcd/app/non_finite_guard.hpp"
 #include "wetcd/app/pipeline.hpp"
 #include "wetcd/app/state.hpp"
 #include "wetcd/io/state_record.hpp"
@@ -49,8 +50,9 @@ class Simulation {
   const scene::Scene& scene() const { return scene_; }
   const pores::PressureImbibition* imbibition() const { return imbibition_.get(); }  // pressure scenes
   const std::string& output_dir() const { return options_.output_dir; }
-  // Collective: this rank's rows of the file, in global id order across ranks.
-  io::StateRecord record(bool from_step_start = false) const;
+  // Collective: this rank's rows of the file, in global id order across ranks. at_failure: the
+  // state was reset to the failed step's start (its partition is written, not a new one).
+  io::StateRecord record(bool at_failure = false) const;
   std::vector<std::string> series_columns() const;
   std::vector<double> series_row(double wall_seconds);  // collective
   // Sums over all ranks (collective).
@@ -68,7 +70,9 @@ class Simulation {
   void validate_initial_state() const;
   double liquid_reach(double rmax) const;
   void glue_to_walls();
-  void write_checkpoint(bool from_step_start);
+  // Restart: the glued set the checkpoint holds (or, for an older file, glue_to_walls()).
+  void restore_glue(const io::StateRecord& r);
+  void write_checkpoint(bool at_failure);
   void write_snapshot();
   void write_profile() const;
   void progress_line(const std::vector<double>& row, double wall_seconds) const;
@@ -79,7 +83,9 @@ class Simulation {
   int rank_ = 0, ranks_ = 1;
   SimulationState state_;
   Pipeline pipeline_;
-  std::shared_ptr<StepStart> step_start_;
+  SimulationState step_start_state_;           // the state the current step started from
+  std::vector<std::int32_t> step_start_owners_;  // and its partition (several ranks)
+  std::unique_ptr<NonFiniteGuard> guard_;
   std::shared_ptr<const liquid::BridgeLaw> law_;  // pendular scenes
   // Liquid sums over all ranks (collective): films, bridges.
   std::pair<double, double> liquid_volumes() const;

@@ -3,6 +3,7 @@
 // current step, and what the last step reported.
 #include <algorithm>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "wetcd/contact/nlgs_solver.hpp"
@@ -41,6 +42,9 @@ struct SimulationState {
   std::vector<parallel::ContactRecord> pending_contacts;
   std::vector<parallel::WallContactRecord> pending_wall_contacts;
   std::vector<parallel::BridgeRecord> pending_bridges;
+  // (Laplace pressure, capillary force) of each pending bridge, for the files written before
+  // the first neighbour search (or in a scene where nothing moves, so that none runs).
+  std::vector<std::pair<double, double>> pending_bridge_values;
 
   NlgsReport last_solve;          // of the last step
   double max_overlap = 0;         // at the end of the last step, length

@@ -23,6 +23,11 @@ struct StateRecord {
   std::vector<double> angular_velocity;  // N*3
   std::vector<double> radius;            // N
   std::vector<double> film_volume;       // N, or empty for dry scenes (then not written)
+  // N: the wall a grain is glued to (rough walls), -1 for a free grain. The glued set is fixed
+  // at the start of a run; a restart must not recompute it, since a stress-controlled wall
+  // moves while the free grains near it do not travel with it. Empty when read from a file
+  // written before it was stored (then not written either).
+  std::vector<std::int32_t> glued_wall;
 
   // /contacts, M rows, ids[0] < ids[1], sorted by (ids[0], ids[1])
   std::vector<std::uint64_t> contact_ids;  // M*2

@@ -45,6 +45,8 @@ class Communicator {
     broadcast_bytes(data, count * sizeof(T));
   }
   void broadcast(std::string& s) const;
+  // The non-empty `mine` of the lowest rank that has one (empty when no rank has), on every rank.
+  std::string first_non_empty(const std::string& mine) const;
 
   // Sends send[r] to rank r and returns what every rank sent here, recv[r] from rank r.
   template <class T>
@@ -97,7 +99,7 @@ class Communicator {
 
  private:
   // expected_bytes empty: the counts are exchanged first.
-  void broadcast_bytes(void* data, std::size_t bytes) const;
+  void broadcast_bytes(void* data, std::size_t bytes, int root = 0) const;
   void exchange_flat_bytes(const void* send, const std::vector<std::size_t>& send_counts, void* recv,
                            const std::vector<std::size_t>& recv_counts, std::size_t record) const;
   std::vector<std::vector<char>> exchange_bytes(const std::vector<std::vector<char>>& send,

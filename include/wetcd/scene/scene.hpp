@@ -58,6 +58,7 @@ struct LiquidSpec {
   bool table_force = false;  // liquid.bridge_force: table
   std::string bridge_table;  // resolved path
   double max_bridge_volume = 0.057, threshold_volume = 0;  // units of R^3
+  double min_bridge_volume = 1e-150;  // units of R^3: no smaller bridge forms (numerical floor)
   double formation_fraction = 1;
   enum class Redistribution { Equal, Pressure, Distance, Combined } redistribution = Redistribution::Combined;
   double kappa = 0;          // may be infinite

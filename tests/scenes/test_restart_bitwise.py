@@ -1,0 +1,102 @@
+"""A restart continues bit for bit, whatever the solver's tolerance and cap, for every shipped
+scene (input/*.yaml), the test-suite scenes (tests/scenes/*.yaml) and the pendular shear scene of
+the tests at kappa 0, finite and infinite: N steps in one run against N/2 steps, a restart from
+the checkpoint of step N/2 and N/2 more, on 1 and 2 ranks. Every dataset of the final
+checkpoint and every series column but the two that count from the start of each run
+(wall_seconds, migrated) must be identical.
+
+The shear cells stop their contact solve at its cap (100 sweeps, tolerance 1e-3) on most steps;
+they failed this test before the glued set of the rough walls was stored in the checkpoint (a
+restart recomputed it from the positions, and free grains that had come within glue_depth of the
+moving lid were glued too)."""
+import shutil
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+
+from pendular_scenes import run_on_ranks, shear_scene
+from wetcd_post.series import read_series
+
+REPO = Path(__file__).resolve().parents[2]
+MPIRUN = shutil.which("mpirun")
+
+# Steps N of each scene: long enough for the lid of the shear cells to compact the sample (a
+# free grain comes within glue_depth of it before step N/2), short enough for the suite.
+STEPS = {
+    "input/deposition.yaml": 40,
+    "input/deposition_5000.yaml": 20,
+    "input/imbibition_front.yaml": 10,
+    "input/packing.yaml": 2,
+    "input/shear_cell.yaml": 400,
+    "input/stress_lid.yaml": 40,
+    "tests/scenes/shear_cell_small.yaml": 400,
+}
+
+
+def shipped_scenes():
+    found = sorted(str(p.relative_to(REPO)) for p in [*REPO.glob("input/*.yaml"), *REPO.glob("tests/scenes/*.yaml")])
+    missing = [s for s in found if s not in STEPS]
+    assert not missing, f"give these scenes a step count in STEPS: {missing}"
+    return found
+
+
+def all_datasets(path):
+    out = {}
+    with h5py.File(path, "r") as f:
+        def visit(name, obj):
+            if isinstance(obj, h5py.Dataset):
+                out[name] = obj[()]
+        f.visititems(visit)
+        out["attrs"] = {k: f.attrs[k] for k in f.attrs}
+    return out
+
+
+def assert_restart_is_bitwise(wetcd_exe, ranks, scene, steps, tmp_path):
+    half = steps // 2
+    # rows, checkpoints and no snapshots at the same steps in both runs (a run ends with a row)
+    quiet = ["--set", "output.snapshot_every=0", "--set", f"output.checkpoint_every={half}", "--set", f"output.every={half}"]
+    whole, split = tmp_path / "whole", tmp_path / "split"
+    run_on_ranks(wetcd_exe, ranks, ["run", scene, "--output", whole, "--set", f"time.steps={steps}", *quiet])
+    run_on_ranks(wetcd_exe, ranks, ["run", scene, "--output", split, "--set", f"time.steps={half}", *quiet])
+    run_on_ranks(wetcd_exe, ranks, ["run", scene, "--output", split, "--set", f"time.steps={steps}", *quiet,
+                              "--restart", split / f"checkpoint_{half:08d}.h5"])
+    a = all_datasets(whole / f"checkpoint_{steps:08d}.h5")
+    b = all_datasets(split / f"checkpoint_{steps:08d}.h5")
+    assert sorted(a) == sorted(b)
+    assert "particles/glued_wall" in a
+    for name in a:
+        if name == "attrs":
+            continue
+        assert a[name].shape == b[name].shape, f"{scene} on {ranks} ranks: /{name} has another shape"
+        assert np.array_equal(a[name], b[name]), f"{scene} on {ranks} ranks: /{name} differs after the restart"
+    for key in ("step", "time", "dt", "ranks", "scene_hash"):
+        assert a["attrs"][key] == b["attrs"][key], key
+    sa, sb = read_series(whole), read_series(split)
+    assert len(sa["step"]) == len(sb["step"])
+    # wall_seconds and migrated count from the start of each run (docs/SCENES.md)
+    for column in sa:
+        if column not in ("wall_seconds", "migrated"):
+            assert np.array_equal(sa[column], sb[column]), f"{scene} on {ranks} ranks: series column {column}"
+    return sa
+
+
+@pytest.mark.parametrize("ranks", [1, 2])
+@pytest.mark.parametrize("scene", shipped_scenes())
+def test_shipped_scene_restarts_bitwise(wetcd_exe, scene, ranks, tmp_path):
+    if ranks > 1 and MPIRUN is None:
+        pytest.skip("mpirun not installed")
+    series = assert_restart_is_bitwise(wetcd_exe, ranks, REPO / scene, STEPS[scene], tmp_path)
+    assert series["step"][-1] == STEPS[scene]
+
+
+@pytest.mark.parametrize("ranks", [1, 2])
+@pytest.mark.parametrize("kappa", ["0", "1", ".inf"])
+def test_capped_pendular_shear_restarts_bitwise(wetcd_exe, kappa, ranks, tmp_path):
+    # tolerance 1e-3, at most 50 sweeps: the solve ends at its cap on most steps
+    if ranks > 1 and MPIRUN is None:
+        pytest.skip("mpirun not installed")
+    scene = shear_scene(tmp_path, kappa=kappa, steps=400, count=250)
+    series = assert_restart_is_bitwise(wetcd_exe, ranks, scene, 400, tmp_path)
+    assert (series["iterations"][1:] == 50).any(), "the solve is meant to end at its cap"
