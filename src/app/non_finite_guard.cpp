@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <initializer_list>
 
 #include "wetcd/core/errors.hpp"
 
@@ -42,43 +43,37 @@ std::string NonFiniteGuard::find(const SimulationState& s) const {
   auto pair = [&](std::uint32_t i, std::uint32_t j) {
     return "grains " + std::to_string(p.id[i]) + " and " + std::to_string(p.id[j]);
   };
-  const std::pair<const char*, const std::vector<double>*> grain_fields[] = {
-      {"x position", &p.x},         {"y position", &p.y},         {"z position", &p.z},
-      {"x velocity", &p.vx},        {"y velocity", &p.vy},        {"z velocity", &p.vz},
-      {"x angular velocity", &p.wx}, {"y angular velocity", &p.wy}, {"z angular velocity", &p.wz},
-      {"film volume", &p.film}};
-  for (const auto& [name, values] : grain_fields) {
-    const std::size_t k = first_non_finite(*values);
-    if (k < values->size()) return std::string(name) + " " + number((*values)[k]) + " of " + grain(k);
-  }
+  // The first non-finite value over a list of (name, array); `where(k)` names entry k's owner.
+  using Fields = std::initializer_list<std::pair<const char*, const std::vector<double>*>>;
+  auto first_in = [](Fields fields, auto&& where) -> std::string {
+    for (const auto& [name, values] : fields) {
+      const std::size_t k = first_non_finite(*values);
+      if (k < values->size()) return std::string(name) + " " + number((*values)[k]) + " of " + where(k);
+    }
+    return "";
+  };
   const ContactSet& c = s.contacts;
-  const std::pair<const char*, const std::vector<double>*> contact_fields[] = {
-      {"contact gap", &c.gap},     {"contact normal (x)", &c.nx}, {"contact normal (y)", &c.ny},
-      {"contact normal (z)", &c.nz}, {"contact impulse (x)", &c.rx}, {"contact impulse (y)", &c.ry},
-      {"contact impulse (z)", &c.rz}, {"cohesive impulse", &c.cohesion}};
-  for (const auto& [name, values] : contact_fields) {
-    const std::size_t k = first_non_finite(*values);
-    if (k < values->size()) return std::string(name) + " " + number((*values)[k]) + " of " + pair(c.i[k], c.j[k]);
-  }
   const WallContactSet& w = s.wall_contacts;
-  const std::pair<const char*, const std::vector<double>*> wall_contact_fields[] = {
-      {"wall contact gap", &w.gap}, {"wall contact impulse (x)", &w.rx}, {"wall contact impulse (y)", &w.ry},
-      {"wall contact impulse (z)", &w.rz}};
-  for (const auto& [name, values] : wall_contact_fields) {
-    const std::size_t k = first_non_finite(*values);
-    if (k < values->size())
-      return std::string(name) + " " + number((*values)[k]) + " of " + grain(w.particle[k]) + " on wall '" +
-             s.walls[w.wall[k]].name + "'";
-  }
   const BridgeSet& b = s.bridges;
-  const std::pair<const char*, const std::vector<double>*> bridge_fields[] = {
-      {"bridge volume", &b.volume}, {"bridge gap", &b.gap}, {"capillary force", &b.force},
-      {"bridge pressure", &b.pressure}};
-  for (const auto& [name, values] : bridge_fields) {
-    const std::size_t k = first_non_finite(*values);
-    if (k < values->size())
-      return std::string(name) + " " + number((*values)[k]) + " of the bridge between " + pair(b.i[k], b.j[k]);
-  }
+  std::string found = first_in({{"x position", &p.x}, {"y position", &p.y}, {"z position", &p.z},
+                                {"x velocity", &p.vx}, {"y velocity", &p.vy}, {"z velocity", &p.vz},
+                                {"x angular velocity", &p.wx}, {"y angular velocity", &p.wy},
+                                {"z angular velocity", &p.wz}, {"film volume", &p.film}},
+                               grain);
+  if (found.empty())
+    found = first_in({{"contact gap", &c.gap}, {"contact normal (x)", &c.nx}, {"contact normal (y)", &c.ny},
+                      {"contact normal (z)", &c.nz}, {"contact impulse (x)", &c.rx}, {"contact impulse (y)", &c.ry},
+                      {"contact impulse (z)", &c.rz}, {"cohesive impulse", &c.cohesion}},
+                     [&](std::size_t k) { return pair(c.i[k], c.j[k]); });
+  if (found.empty())
+    found = first_in({{"wall contact gap", &w.gap}, {"wall contact impulse (x)", &w.rx},
+                      {"wall contact impulse (y)", &w.ry}, {"wall contact impulse (z)", &w.rz}},
+                     [&](std::size_t k) { return grain(w.particle[k]) + " on wall '" + s.walls[w.wall[k]].name + "'"; });
+  if (found.empty())
+    found = first_in({{"bridge volume", &b.volume}, {"bridge gap", &b.gap}, {"capillary force", &b.force},
+                      {"bridge pressure", &b.pressure}},
+                     [&](std::size_t k) { return "the bridge between " + pair(b.i[k], b.j[k]); });
+  if (!found.empty()) return found;
   for (const Wall& wall : s.walls) {
     const std::pair<const char*, Vec3> wall_fields[] = {
         {"position", wall.point}, {"velocity", wall.velocity}, {"force", wall.force}};

@@ -83,6 +83,7 @@ void Communicator::broadcast(std::string& s) const {
 
 std::string Communicator::first_non_empty(const std::string& mine) const {
   if (size_ == 1) return mine;
+  if (!any(!mine.empty())) return {};  // the common case: one small reduction, no allocation
   std::vector<int> has(size_);
   all_gather(mine.empty() ? 0 : 1, has);
   int root = 0;
