@@ -91,3 +91,20 @@ def test_haines_jumps_are_drops_while_liquid_is_added(tmp_path):
     # row 2 (drop 0.5) and row 5 (0.1); row 4 fell without liquid added: not a jump
     assert [(j.step, j.volume) for j in jumps] == [(2, 2.0), (5, 4.0)]
     assert [j.drop for j in jumps] == pytest.approx([0.5, 0.1])
+
+
+def test_liquid_balance_against_hand_worked_rows(tmp_path):
+    """Moving grains: the balance error (liquid - initial - source) / initial, the rebuilds so far
+    and the PNG of the liquid-balance verb."""
+    from wetcd_post.funicular import liquid_balance, plot_liquid_balance
+
+    cols = {"step": [0, 10, 20], "liquid_volume": [2.0, 2.5, 3.0 + 2e-12], "source_volume": [0.0, 0.5, 1.0],
+            "network_rebuilds": [0, 3, 4], "clusters": [5, 4, 4], "filled_pores": [1, 2, 2],
+            "n_trimers": [3, 2, 2], "n_large": [0, 1, 1]}
+    write_series(tmp_path, cols)
+    r = liquid_balance(tmp_path)
+    assert r["error"][0] == 0 and r["error"][1] == 0
+    assert r["error"][2] == pytest.approx(1e-12, rel=1e-3)
+    assert list(r["rebuilds"]) == [0, 3, 7]
+    png = plot_liquid_balance([tmp_path])
+    assert png == tmp_path / "liquid_balance.png" and png.stat().st_size > 10000

@@ -1,4 +1,4 @@
-"""Command line: python -m wetcd_post {series,snapshot,report,liquid,diffusion,imbibition,trimer,morphology,haines,triaxial} ..."""
+"""Command line: python -m wetcd_post {series,snapshot,report,liquid,diffusion,imbibition,trimer,morphology,haines,liquid-balance,triaxial} ..."""
 from __future__ import annotations
 
 import argparse
@@ -38,7 +38,7 @@ def _run(args) -> int:
     if args.command in ("liquid", "diffusion"):
         from .liquid import run_command
         return run_command(args)
-    if args.command in ("trimer", "morphology", "haines"):
+    if args.command in ("trimer", "morphology", "haines", "liquid-balance"):
         from .funicular import run_command as run_funicular_command
         return run_funicular_command(args)
     if args.command == "triaxial":

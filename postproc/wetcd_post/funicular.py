@@ -1,7 +1,8 @@
 """Funicular model studies (chapter Sec. 4.2): trimer formation and decay (Fig. 13), morphology
-statistics (Figs. 14-15) and Haines jumps (Fig. 16), read from the series of funicular runs.
+statistics (Figs. 14-15), Haines jumps (Fig. 16) and the liquid balance of moving grains, read
+from the series of funicular runs.
 
-    from wetcd_post.funicular import trimer_events, plot_trimer, morphology_shares, haines_jumps
+    from wetcd_post.funicular import trimer_events, plot_trimer, morphology_shares, haines_jumps, liquid_balance
 """
 from __future__ import annotations
 
@@ -231,8 +232,52 @@ def plot_haines(directory: PathLike, png: Optional[PathLike] = None) -> Path:
     return out
 
 
+def liquid_balance(directory: PathLike) -> Dict[str, np.ndarray]:
+    """The liquid bookkeeping of a funicular run: per row the relative error of the balance
+    (liquid - initial - source) / initial, the rebuilds so far, the clusters and filled pores."""
+    s = read_series(directory)
+    v0 = s["liquid_volume"][0]
+    return {"step": s["step"], "error": (s["liquid_volume"] - v0 - (s["source_volume"] - s["source_volume"][0])) / v0,
+            "rebuilds": np.cumsum(s["network_rebuilds"]), "clusters": s["clusters"], "filled_pores": s["filled_pores"],
+            "n_trimers": s["n_trimers"], "n_large": s["n_large"]}
+
+
+def plot_liquid_balance(directories: Sequence[PathLike], png: Optional[PathLike] = None) -> Path:
+    """Moving grains (docs/FUNICULAR.md): (a) the liquid balance's relative error against the step,
+    (b) network rebuilds so far, (c) clusters and filled pores, one line per run (e.g. 1 and 2 ranks)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (a, b, c) = plt.subplots(1, 3, figsize=(14, 4.2))
+    for d in directories:
+        r = liquid_balance(d)
+        label = Path(d).name
+        a.plot(r["step"], np.abs(r["error"]) + 1e-18, lw=0.8, label=label)
+        b.plot(r["step"], r["rebuilds"], lw=0.8, label=label)
+        c.plot(r["step"], r["clusters"], lw=0.8, label=f"{label}: clusters")
+        c.plot(r["step"], r["filled_pores"], lw=0.8, ls="--", label=f"{label}: filled pores")
+    a.set_yscale("log")
+    a.set_xlabel("step")
+    a.set_ylabel("|liquid - initial - source| / initial")
+    a.set_title("liquid balance (1e-18 added for the log scale)")
+    b.set_xlabel("step")
+    b.set_ylabel("network rebuilds so far")
+    b.set_title("pore network triangulated anew")
+    c.set_xlabel("step")
+    c.set_ylabel("count")
+    c.set_title("liquid clusters carried over")
+    for ax in (a, b, c):
+        ax.legend(fontsize=7)
+    out = Path(png) if png else Path(directories[0]) / "liquid_balance.png"
+    fig.tight_layout()
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+    return out
+
+
 def add_commands(sub) -> None:
-    """Register 'trimer', 'morphology' and 'haines' on an argparse sub-parser set."""
+    """Register 'trimer', 'morphology', 'haines' and 'liquid-balance' on an argparse sub-parser set."""
     s = sub.add_parser("trimer", help="Fig. 13 from trimer runs (one directory per opening angle, PNG)")
     s.add_argument("dirs", nargs="+", help="output directories of jobs/trimer_sweep.sbatch")
     s.add_argument("--png", help="output image (default: the first directory's trimer.png)")
@@ -243,9 +288,19 @@ def add_commands(sub) -> None:
     s = sub.add_parser("haines", help="Fig. 16: pressure of the injected body against its volume (PNG), jumps listed")
     s.add_argument("dir", help="output directory of a funicular injection run")
     s.add_argument("--png", help="output image (default DIR/haines.png)")
+    s = sub.add_parser("liquid-balance", help="moving grains: liquid balance, rebuilds and clusters against the step (PNG)")
+    s.add_argument("dirs", nargs="+", help="output directories of funicular runs (e.g. 1 and 2 ranks)")
+    s.add_argument("--png", help="output image (default: the first directory's liquid_balance.png)")
 
 
 def run_command(args) -> int:
+    if args.command == "liquid-balance":
+        for d in args.dirs:
+            r = liquid_balance(d)
+            print(f"{d}: largest |balance error| {np.max(np.abs(r['error'])):.3e} over {len(r['step'])} rows, "
+                  f"{int(r['rebuilds'][-1])} rebuilds, {int(r['clusters'][-1])} clusters at the end")
+        print(plot_liquid_balance(args.dirs, args.png))
+        return 0
     if args.command == "trimer":
         events = sorted((trimer_events(d) for d in args.dirs), key=lambda e: e.alpha)
         print("alpha_23  P_max  P_min  V_form/3R^3  V_decay/3R^3  bridges_after  type  regime")

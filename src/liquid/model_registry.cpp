@@ -27,7 +27,7 @@ const std::vector<LiquidModelEntry>& liquid_models() {
        read_pendular_keys, pendular_reference, make_pendular_model},
       {"pressure", "Pressure", "pressure-driven imbibition of the pore network from a reservoir (chapter Sec. 3.4, "
        "4.3; docs/PORES.md)", pressure_parameters, read_pressure_keys, pressure_reference, make_pressure_model},
-      {"funicular", "Funicular", "liquid bridges and clusters on the pore network of fixed grains: trimers, menisci, "
+      {"funicular", "Funicular", "liquid bridges and clusters on the pore network of fixed or moving grains: trimers, menisci, "
        "filled pores, criteria i1-i4 and d1-d3, film flux, condensation and injection (chapter Sec. 3.3, 4.2; "
        "docs/FUNICULAR.md)", funicular_parameters, read_funicular_keys, funicular_reference, make_funicular_model},
   };

@@ -195,7 +195,7 @@ def _pressure(keys: dict, fixed=True):
     return mutate
 
 
-def _funicular(keys: dict, fixed=True, walls=False, periodic=None):
+def _funicular(keys: dict, fixed=True, walls=False, periodic=None, tilted_wall=False):
     """Mutation that makes the scene a funicular scene (fixed grains, no walls) with the given keys."""
 
     def mutate(scene, _tmp):
@@ -204,6 +204,8 @@ def _funicular(keys: dict, fixed=True, walls=False, periodic=None):
         if not walls:
             scene.pop("walls", None)
             scene["gravity"] = [0, 0, 0]
+        if tilted_wall:
+            scene["walls"] = [{"name": "tilted", "point": [0, 0, 0], "normal": [0.6, 0, 0.8]}]
         if periodic:  # 2.9 along x: less than 6 radii
             scene["domain"]["periodic"] = periodic
             scene["domain"]["max"] = [2.9, 4, 4]
@@ -345,8 +347,9 @@ CASES = [
     Case("funicular_periodic_too_short", _funicular({}, periodic=["x"]), expect=["'domain.periodic'", "funicular"]),
     Case("funicular_contact_angle_beyond_table", _funicular({"contact_angle": 65}),
          expect=["'liquid.contact_angle'", "bridge table"]),
-    Case("funicular_moving_grains", _funicular({}, fixed=False), expect=["'particles.fixed'", "funicular"]),
-    Case("funicular_walls", _funicular({}, walls=True), expect=["'walls'", "funicular"]),
+    # moving grains and walls normal to an axis are fine (tests/scenes/test_funicular_moving.py,
+    # input/funicular_lid.yaml); a tilted wall is not
+    Case("funicular_tilted_wall", _funicular({}, fixed=False, tilted_wall=True), expect=["'walls'", "funicular", "tilted"]),
     Case("pressure_delaunay_tolerance_one", _pressure({"delaunay_tolerance": 1}),
          expect=["'liquid.delaunay_tolerance'"]),
     Case("pressure_viscosity_zero", _pressure({"viscosity": 0}), expect=["'liquid.viscosity'"]),

@@ -54,9 +54,7 @@ double toroidal_bridge_area(double psi, double gap, double radius, double theta)
 FunicularLiquid::FunicularLiquid(pores::PoreNetwork net, std::vector<double> slot_radius,
                                  std::shared_ptr<const liquid::BridgeLaw> law, Parameters par)
     : net_(std::make_shared<const pores::PoreNetwork>(std::move(net))), slot_radius_(std::move(slot_radius)), law_(std::move(law)), par_(par) {
-  for (std::size_t v = 0; v < net_->vertices(); ++v)
-    if (net_->vertex_kind[v] == pores::VertexKind::WallFoot || net_->vertex_kind[v] == pores::VertexKind::WallMirror)
-      throw InputError("the funicular model needs a network without walls (periodic or open sides)");
+  for (double r : slot_radius_) point_radius_ = std::max(point_radius_, 1e-9 * r);
   const std::size_t nf = net_->faces(), nc = net_->cells();
   sides_.resize(nf);
   for (std::size_t f = 0; f < nf; ++f) {
@@ -73,12 +71,16 @@ FunicularLiquid::FunicularLiquid(pores::PoreNetwork net, std::vector<double> slo
       if (k == 4) throw RuntimeFailure("pore network: a face is not a face of its cell");
       side.fourth = cv[k];
       int m = 0;
-      // The cell's own copies of the face's vertices, in the face's corner order (same grains).
+      // The cell's own copies of the face's vertices, in the face's corner order (same grains;
+      // a grain and its foot on a wall are told apart by their projection).
       for (int c = 0; c < 3; ++c) {
-        const std::uint32_t g = net_->vertex_grain[net_->face_vertex[f][c]];
+        const std::uint32_t fv = net_->face_vertex[f][c];
+        const std::uint32_t g = net_->vertex_grain[fv];
         std::uint32_t found = kNone;
         for (int q = 0; q < 4; ++q)
-          if (q != k && net_->vertex_grain[cv[q]] == g && found == kNone) found = cv[q];
+          if (q != k && net_->vertex_grain[cv[q]] == g && net_->vertex_projection[cv[q]] == net_->vertex_projection[fv] &&
+              found == kNone)
+            found = cv[q];
         if (found == kNone) throw RuntimeFailure("pore network: a cell's face has other grains than the face");
         side.corner[m++] = found;
       }
@@ -178,7 +180,7 @@ void FunicularLiquid::prepare_sites() {
   slot_bridge_.assign(slot_bridge_start_.back(), 0);
   std::vector<std::uint32_t> at(slot_bridge_start_.begin(), slot_bridge_start_.end() - 1);
   for (std::uint32_t b = 0; b < nb; ++b) slot_bridge_[at[sites_[b].lo]++] = b, slot_bridge_[at[sites_[b].hi]++] = b;
-  for (std::uint32_t b = 0; b < nb; ++b)
+  for (std::uint32_t b = 0; b < nb && !moving_; ++b)
     if (bridge_alive_[b] && bridge_owner_[b] < 0 && bridge_volume_[b] < rupture_volume_[b])
       throw InputError("a funicular bridge between grain slots " + std::to_string(sites_[b].lo) + " and " +
                        std::to_string(sites_[b].hi) + " holds less liquid than spans its gap");

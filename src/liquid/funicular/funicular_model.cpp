@@ -6,6 +6,7 @@
 #include <limits>
 #include <numbers>
 
+#include "wetcd/app/non_finite_guard.hpp"
 #include "wetcd/core/errors.hpp"
 #include "wetcd/liquid/pendular/pendular_kernels.hpp"
 #include "wetcd/pores/network_record.hpp"
@@ -25,26 +26,38 @@ struct FunicularStepShared {
   scene::LiquidSpec spec;
   double void_volume = 0;
   std::optional<funicular::FunicularLiquid> start;
+  std::shared_ptr<FunicularMotion> motion;  // moving grains only
+  std::optional<parallel::Communicator> comm;
 };
 
 class FunicularStage : public Stage {
  public:
-  enum class Part { Source, Film, Relax };
+  // With moving grains the step begins with the network following the grains (funicular_motion)
+  // and ends with the liquid's forces for the next step.
+  enum class Part { Motion, Source, Film, Relax };
   FunicularStage(std::shared_ptr<FunicularStepShared> shared, Part part) : shared_(std::move(shared)), part_(part) {}
   std::string name() const override {
-    return part_ == Part::Source ? "funicular_source" : part_ == Part::Film ? "funicular_film" : "funicular_relax";
+    switch (part_) {
+      case Part::Motion: return "funicular_motion";
+      case Part::Source: return "funicular_source";
+      case Part::Film: return "funicular_film";
+      default: return "funicular_relax";
+    }
   }
   void run(SimulationState& s) override {
     FunicularStepShared& sh = *shared_;
     funicular::FunicularLiquid& L = *sh.liquid;
-    if (part_ == Part::Source) sh.start.emplace(L);
+    if (part_ == (sh.motion ? Part::Motion : Part::Source)) sh.start.emplace(L);
     try {
-      if (part_ == Part::Source) {
+      if (part_ == Part::Motion) {
+        sh.motion->follow(L, s.particles, s.walls, *sh.comm, false);
+      } else if (part_ == Part::Source) {
         using Source = scene::LiquidSpec::Source;
         if (sh.spec.source != Source::None) {
           double dv = sh.spec.source_rate * s.dt;
           if (sh.spec.source_until) {  // stops once the content reaches the target (from either side)
-            const double rest = sh.spec.source_until_content * sh.void_volume - L.liquid_volume();
+            const double rest = sh.spec.source_until_content * (sh.motion ? sh.motion->void_volume : sh.void_volume) -
+                                L.liquid_volume();
             dv = sh.spec.source_rate > 0 ? std::clamp(dv, 0.0, std::max(rest, 0.0)) : std::clamp(dv, std::min(rest, 0.0), 0.0);
           }
           if (dv != 0) {
@@ -59,6 +72,12 @@ class FunicularStage : public Stage {
         L.relax();
         if (!std::isfinite(L.liquid_volume())) throw RuntimeFailure("non-finite liquid volume in the funicular model");
         if (const std::string bad = L.negative_liquid(); !bad.empty()) throw RuntimeFailure("funicular model: " + bad);
+        if (sh.motion) {
+          sh.motion->settle(L);
+          const std::size_t k = first_non_finite(sh.motion->force);
+          if (k < sh.motion->force.size())
+            throw RuntimeFailure("non-finite liquid force on grain " + std::to_string(sh.motion->positions.ids()[k / 3]));
+        }
         sh.start.reset();
       }
     } catch (const RuntimeFailure&) {
@@ -74,6 +93,57 @@ class FunicularStage : public Stage {
 };
 
 }  // namespace
+
+double sample_void_volume(std::span<const Vec3> x, std::span<const double> radius, const Domain& domain,
+                          const std::vector<Wall>& walls) {
+  double solid = 0;
+  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    solid += 4.0 / 3.0 * std::numbers::pi * std::pow(radius[k], 3);
+    for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], x[k][a] - radius[k]), hi[a] = std::max(hi[a], x[k][a] + radius[k]);
+  }
+  // Between two walls of an axis the sample reaches from one to the other.
+  double lower[3] = {NAN, NAN, NAN}, upper[3] = {NAN, NAN, NAN};
+  for (const Wall& w : walls)
+    for (int a = 0; a < 3; ++a)
+      if (w.normal[a] != 0) (w.normal[a] > 0 ? lower : upper)[a] = w.point[a];
+  double region = 1;
+  for (int a = 0; a < 3; ++a)
+    region *= domain.periodic[a] ? domain.length(a)
+              : std::isfinite(lower[a]) && std::isfinite(upper[a]) ? upper[a] - lower[a]
+                                                                    : hi[a] - lo[a];
+  return region - solid;
+}
+
+std::vector<pores::WallPlane> FunicularMotion::wall_planes(const std::vector<Wall>& walls) {
+  std::vector<pores::WallPlane> out;
+  for (const Wall& w : walls) out.push_back({w.point, w.normal});
+  return out;
+}
+
+void FunicularMotion::follow(funicular::FunicularLiquid& liquid, const Particles& p, const std::vector<Wall>& walls,
+                             const parallel::Communicator& comm, bool rebuild) {
+  positions.gather(p, comm);
+  const std::span<const Vec3> x = positions.positions();
+  void_volume = sample_void_volume(x, radius, domain, walls);
+  // A wall that moved takes its feet along (the plane coordinate of each wall side).
+  planes = wall_planes(walls);
+  std::array<std::array<double, 2>, 3> wall_at{};
+  for (const pores::WallPlane& w : planes)
+    for (int a = 0; a < 3; ++a)
+      if (w.normal[a] != 0) wall_at[a][w.normal[a] > 0 ? 0 : 1] = w.point[a];
+  if (!rebuild) {
+    displacements(domain);
+    if (liquid.move_grains(x, displacement, domain, wall_axis, wall_at, delaunay_tolerance).holds()) return;
+  }
+  liquid.adopt_network(triangulate(x, planes), x, domain);
+}
+
+void FunicularMotion::settle(const funicular::FunicularLiquid& liquid) {
+  const std::span<const Vec3> x = positions.positions();
+  followed.assign(x.begin(), x.end());
+  imbalance = liquid.grain_forces(followed, domain, force);
+}
 
 std::unique_ptr<LiquidModel> make_funicular_model(const LiquidModelSetUp& setup) {
   return std::make_unique<FunicularModel>(setup);
@@ -97,12 +167,12 @@ FunicularModel::FunicularModel(const LiquidModelSetUp& setup)
   if (L.max_bridge_volume > table->axes().volume.back())
     throw InputError(f + ": key 'liquid.max_bridge_volume': the bridge table " + L.bridge_table +
                      " ends at V/R^3 = " + std::to_string(table->axes().volume.back()));
-  if (!scene_.fixed)
-    throw InputError(f + ": key 'particles.fixed': liquid.model: funicular needs fixed grains in this version "
-                         "(moving grains are not available yet)");
-  if (!scene_.walls.empty())
-    throw InputError(f + ": key 'walls': liquid.model: funicular needs a domain without walls in this version "
-                         "(periodic or open sides)");
+  for (const scene::WallSpec& w : scene_.walls) {
+    int axes = 0;
+    for (int a = 0; a < 3; ++a) axes += std::abs(w.normal[a]) > 1e-12;
+    if (axes != 1)
+      throw InputError(f + ": key 'walls': liquid.model: funicular needs walls normal to x, y or z (wall '" + w.name + "')");
+  }
   law_ = std::make_shared<const liquid::BridgeLaw>(L, table);
 }
 
@@ -116,34 +186,51 @@ void FunicularModel::build(const SimulationState& state) {
   std::sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) { return p.id[a] < p.id[b]; });
   slot_id_.resize(p.size());
   std::vector<double> x(p.size()), y(p.size()), z(p.size()), radius(p.size());
-  double rmax = 0, rmin = std::numeric_limits<double>::infinity(), solid = 0;
-  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  double rmax = 0;
   for (std::size_t k = 0; k < order.size(); ++k) {
     const std::uint32_t q = order[k];
     slot_id_[k] = p.id[q];
     x[k] = p.x[q], y[k] = p.y[q], z[k] = p.z[q], radius[k] = p.radius[q];
-    rmax = std::max(rmax, radius[k]), rmin = std::min(rmin, radius[k]);
-    solid += 4.0 / 3.0 * std::numbers::pi * std::pow(radius[k], 3);
-    const double c[3] = {x[k], y[k], z[k]};
-    for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], c[a] - radius[k]), hi[a] = std::max(hi[a], c[a] + radius[k]);
+    rmax = std::max(rmax, radius[k]);
   }
   // A periodic box must hold a pore cell and its bridges without meeting their own images.
   for (int a = 0; a < 3; ++a)
     if (state.domain.periodic[a] && state.domain.length(a) < 6 * rmax + 2 * scene_.liquid.bridge_gap)
       throw InputError(f + ": key 'domain.periodic': liquid.model: funicular needs each periodic length to be at least "
                            "6 largest radii plus twice liquid.bridge_gap (the reach of a pore cell and its bridges)");
-  double region = 1;
-  for (int a = 0; a < 3; ++a) region *= state.domain.periodic[a] ? state.domain.length(a) : hi[a] - lo[a];
-  void_volume_ = region - solid;
-  pores::TriangulationInput in;
-  in.domain = state.domain;
-  in.x = x, in.y = y, in.z = z, in.radius = radius;
-  in.image_shell = 8 * rmax;
+  slot_radius_ = radius;
+  tri_input_ = pores::TriangulationInput{};
+  tri_input_.domain = state.domain;
+  tri_input_.image_shell = 8 * rmax;
+  std::vector<Vec3> slot_position(x.size());
+  for (std::size_t k = 0; k < x.size(); ++k) slot_position[k] = {x[k], y[k], z[k]};
+  void_volume_ = sample_void_volume(slot_position, radius, state.domain, state.walls);
+  const std::vector<pores::WallPlane> planes = FunicularMotion::wall_planes(state.walls);
+  std::array<bool, 3> wall_axis{false, false, false};
+  for (const Wall& w : state.walls)
+    for (int a = 0; a < 3; ++a) wall_axis[a] = wall_axis[a] || std::abs(w.normal[a]) > 1e-12;
   pores::PoreNetwork net;
   try {
-    net = pores::build_pore_network(in, comm_);
+    net = triangulate(slot_position, planes);
   } catch (const InputError& e) {
     throw InputError(f + ": key 'particles': pore network: " + e.what());
+  }
+  if (!scene_.fixed) {
+    motion_ = std::make_shared<FunicularMotion>(slot_id_);
+    motion_->followed = slot_position;
+    motion_->domain = state.domain;
+    motion_->delaunay_tolerance = scene_.liquid.delaunay_tolerance;
+    motion_->wall_axis = wall_axis;
+    motion_->radius = radius;
+    motion_->void_volume = void_volume_;
+    motion_->planes = planes;
+    motion_->triangulate = [this](std::span<const Vec3> xs, const std::vector<pores::WallPlane>& walls) {
+      try {
+        return triangulate(xs, walls);
+      } catch (const InputError& e) {  // the grains moved into a state the network refuses
+        throw RuntimeFailure(std::string("pore network rebuild: ") + e.what());
+      }
+    };
   }
   funicular::Parameters par;
   const scene::LiquidSpec& L = scene_.liquid;
@@ -154,6 +241,16 @@ void FunicularModel::build(const SimulationState& state) {
   par.film_conductance = L.film_conductance;
   par.max_events = L.max_criteria_events;
   liquid_ = std::make_shared<funicular::FunicularLiquid>(std::move(net), radius, law_, par);
+  liquid_->set_moving(!scene_.fixed);
+}
+
+pores::PoreNetwork FunicularModel::triangulate(std::span<const Vec3> xs, const std::vector<pores::WallPlane>& walls) {
+  tri_input_.walls = walls;
+  slot_x_.resize(xs.size()), slot_y_.resize(xs.size()), slot_z_.resize(xs.size());
+  for (std::size_t k = 0; k < xs.size(); ++k) slot_x_[k] = xs[k].x, slot_y_[k] = xs[k].y, slot_z_[k] = xs[k].z;
+  tri_input_.x = slot_x_, tri_input_.y = slot_y_, tri_input_.z = slot_z_;
+  tri_input_.radius = slot_radius_;
+  return pores::build_pore_network(tri_input_, comm_);
 }
 
 void FunicularModel::start(SimulationState& s) {
@@ -165,7 +262,7 @@ void FunicularModel::start(SimulationState& s) {
   const std::vector<char> dry(s.particles.size(), 0);
   const double touch = std::max(scene_.search_margin * rmin, scene_.liquid.bridge_gap);
   std::vector<parallel::BridgeRecord> initial =
-      initial_liquid(s.particles, s.domain, s.walls, scene_.liquid, *law_, touch, scene_.file, dry);
+      initial_liquid(s.particles, s.domain, {}, scene_.liquid, *law_, touch, scene_.file, dry);  // dry walls
   std::sort(initial.begin(), initial.end(), [](const auto& a, const auto& b) { return a.lo != b.lo ? a.lo < b.lo : a.hi < b.hi; });
   const Particles& p = s.particles;
   auto slot = [&](std::uint64_t id) { return std::uint32_t(std::lower_bound(slot_id_.begin(), slot_id_.end(), id) - slot_id_.begin()); };
@@ -226,6 +323,12 @@ void FunicularModel::restore(SimulationState& s, const io::StateRecord& r) {
 void FunicularModel::add_stages(Pipeline& pipeline, SimulationState&, std::shared_ptr<parallel::Context>) {
   auto shared = std::make_shared<FunicularStepShared>();
   shared->liquid = liquid_, shared->spec = scene_.liquid, shared->void_volume = void_volume_;
+  shared->motion = motion_, shared->comm = comm_;
+  if (motion_) {
+    motion_->imbalance = liquid_->grain_forces(motion_->followed, motion_->domain, motion_->force);  // for the first step
+    pipeline.insert_after("predict", std::make_unique<PoreLiquidForces>(motion_));
+    pipeline.add(std::make_unique<FunicularStage>(shared, FunicularStage::Part::Motion));
+  }
   pipeline.add(std::make_unique<FunicularStage>(shared, FunicularStage::Part::Source));
   pipeline.add(std::make_unique<FunicularStage>(shared, FunicularStage::Part::Film));
   pipeline.add(std::make_unique<FunicularStage>(shared, FunicularStage::Part::Relax));
@@ -244,6 +347,10 @@ std::vector<std::string> FunicularModel::series_columns() const {
   c.push_back("criteria_deferred");
   c.push_back("film_limited");
   c.push_back("clusters_dissolved");
+  c.push_back("network_rebuilds");
+  c.push_back("rebuild_liquid_change");
+  c.push_back("liquid_force");
+  c.push_back("liquid_force_imbalance");
   return c;
 }
 
@@ -253,7 +360,8 @@ void FunicularModel::append_series(const SimulationState&, const parallel::Commu
   const double total = L.liquid_volume();
   v.push_back(total);
   v.push_back(L.report().source_volume);
-  v.push_back(void_volume_ > 0 ? total / void_volume_ : 0.0);
+  const double void_volume = motion_ ? motion_->void_volume : void_volume_;
+  v.push_back(void_volume > 0 ? total / void_volume : 0.0);
   v.push_back(L.film_volume());
   const std::vector<funicular::ClusterSummary> cl = L.clusters();
   double largest = 0, gas = 0, largest_body = 0, largest_pressure = std::numeric_limits<double>::quiet_NaN();
@@ -289,7 +397,28 @@ void FunicularModel::append_series(const SimulationState&, const parallel::Commu
   v.push_back(double(rep.deferred - reported_.deferred));
   v.push_back(double(rep.film_limited - reported_.film_limited));
   v.push_back(double(rep.dissolved - reported_.dissolved));
+  v.push_back(double(rep.rebuilds - reported_.rebuilds));
+  v.push_back(rep.rebuild_change - reported_.rebuild_change);
+  double force = 0;  // sum of the magnitudes on the grains (moving grains; 0 when fixed)
+  if (motion_) {
+    const std::vector<double>& F = motion_->force;
+    for (std::size_t k = 0; k + 2 < F.size(); k += 3) force += std::sqrt(F[k] * F[k] + F[k + 1] * F[k + 1] + F[k + 2] * F[k + 2]);
+  }
+  v.push_back(force);
+  v.push_back(motion_ ? motion_->imbalance : 0.0);
   reported_ = rep;
+}
+
+void FunicularModel::before_checkpoint(SimulationState& s, const parallel::Communicator& comm, bool at_failure) {
+  // Moving grains: the network is triangulated at the positions written, so that a restart,
+  // which triangulates those positions and installs the clusters at the radii written, continues
+  // on the same network with the same liquid. Not counted as a rebuild (the restarted run does
+  // not repeat it, and its series must match).
+  if (!motion_ || at_failure) return;
+  const funicular::Report before = liquid_->report();
+  motion_->follow(*liquid_, s.particles, s.walls, comm, true);
+  liquid_->restore_counters(before);
+  motion_->settle(*liquid_);
 }
 
 void FunicularModel::fill_cluster_record(io::StateRecord& r) const {

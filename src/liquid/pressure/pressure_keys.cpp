@@ -28,7 +28,7 @@ std::vector<scene::Parameter> pressure_parameters() {
       {"liquid.pressure_tolerance", VT::Real, "1e-12", "-", B::Positive, false,
        "Relative residual at which the pressure solve (KSP, options prefix -pressure_) stops (pressure model)."},
       {"liquid.delaunay_tolerance", VT::Real, "1e-6", "-", B::Positive, false,
-       "Moving grains (pressure model): the pore network is rebuilt once a vertex lies inside a neighbouring "
+       "Moving grains (pressure and funicular models): the pore network is rebuilt once a vertex lies inside a neighbouring "
        "cell's circumsphere by more than this fraction of its squared radius, or a cell turns over."},
   };
 }

@@ -35,6 +35,13 @@ void GrainPositions::gather(const Particles& p, const parallel::Communicator& co
   }
 }
 
+void GrainLiquidForces::displacements(const Domain& domain) {
+  const std::span<const Vec3> x = positions.positions();
+  displacement.resize(x.size());
+  for (std::size_t k = 0; k < x.size(); ++k)
+    for (int a = 0; a < 3; ++a) displacement[k][a] = domain.minimum_image(a, x[k][a] - followed[k][a]);
+}
+
 void PoreGrainCoupling::rebuild_now(pores::PressureImbibition& model, const Particles& p,
                                     const parallel::Communicator& comm) {
   positions.gather(p, comm);
@@ -66,9 +73,7 @@ void PoreLiquidUpdate::run(SimulationState& s) {
       PoreGrainCoupling& c = *coupling_;
       c.positions.gather(s.particles, comm_);
       const std::span<const Vec3> x = c.positions.positions();
-      c.displacement.resize(x.size());
-      for (std::size_t k = 0; k < x.size(); ++k)
-        for (int a = 0; a < 3; ++a) c.displacement[k][a] = c.domain.minimum_image(a, x[k][a] - c.followed[k][a]);
+      c.displacements(c.domain);
       const pores::DelaunayCheck check = model_->move_grains(c.displacement, c.wall_axis, c.delaunay_tolerance);
       if (!check.holds()) model_->adopt_network(c.rebuild(x), c.domain);
       model_->step(s.dt);

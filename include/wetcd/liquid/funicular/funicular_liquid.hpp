@@ -8,6 +8,7 @@
 // source (condensation, injection) adds or removes liquid. docs/FUNICULAR.md states every
 // reading. This class makes no MPI call: every rank holds the same network and runs the same
 // arithmetic in the same order, so results do not depend on the rank count.
+#include <algorithm>
 #include <array>
 #include <cstdint>
 #include <limits>
@@ -16,9 +17,13 @@
 #include <string>
 #include <vector>
 
+#include <span>
+
+#include "wetcd/core/domain.hpp"
 #include "wetcd/core/vec3.hpp"
 #include "wetcd/liquid/bridge_law.hpp"
 #include "wetcd/pores/meniscus.hpp"
+#include "wetcd/pores/network_motion.hpp"
 #include "wetcd/pores/pore_network.hpp"
 
 namespace wetcd::funicular {
@@ -58,6 +63,8 @@ struct Report {
   std::uint64_t relaxations = 0;
   std::uint64_t solves = 0;        // cluster pressure solves
   double source_volume = 0;        // liquid added by the source so far (negative: removed)
+  std::uint64_t rebuilds = 0;      // networks adopted after the grains moved (moving grains)
+  double rebuild_change = 0;       // liquid created (+) or lost (-) by those rebuilds, summed
 };
 
 // One cluster, for files and series.
@@ -69,8 +76,9 @@ struct ClusterSummary {
 
 class FunicularLiquid {
  public:
-  // `net` is the pore network of the grains (vertices: grains and periodic images; no walls);
-  // slot_radius the grains' radii by slot (the network's vertex_grain).
+  // `net` is the pore network of the grains (vertices: grains, periodic images and the feet of
+  // grains on walls); slot_radius the grains' radii by slot (the network's vertex_grain). Walls
+  // are dry: no bridge joins a grain to a wall, and a wall takes no liquid force.
   FunicularLiquid(pores::PoreNetwork net, std::vector<double> slot_radius,
                   std::shared_ptr<const liquid::BridgeLaw> law, Parameters par);
 
@@ -105,6 +113,35 @@ class FunicularLiquid {
   double pressure_at(Vec3 point) const;
   // The cell whose tetrahedron contains `point`, or -1.
   std::int64_t locate(Vec3 point) const;
+
+  // --- moving grains (docs/FUNICULAR.md, "Moving grains"); `position` is every grain's centre
+  // by slot, `domain` the periodic box.
+  // The network follows the grains: each vertex moves by its grain's displacement, then the
+  // geometry, the bridges' gaps and each cluster's pressure (from its conserved volume) are
+  // recomputed. Returns the Delaunay test of the moved network; where it fails nothing has
+  // changed and the caller adopts a network triangulated anew (adopt_network). Call relax() after.
+  // `wall_axis[a]`: axis a is closed by walls; a grain's foot on a wall moves with the grain
+  // within the wall plane and stands at `wall_at[a][0]` (lower wall) or `[1]` (upper) along a:
+  // a wall that moved takes its feet along.
+  pores::DelaunayCheck move_grains(std::span<const Vec3> position, std::span<const Vec3> displacement,
+                                   const Domain& domain, std::array<bool, 3> wall_axis,
+                                   const std::array<std::array<double, 2>, 3>& wall_at, double tolerance);
+  // Carries the liquid onto a network triangulated anew from the grains at `position`: living
+  // bridges by their grain pair, wet throats and filled pores by their grains; each old cluster's
+  // volume goes to the clusters its members form on the new network, in proportion to the members
+  // each takes (to the films of its grains where none is left). Call relax() after.
+  void adopt_network(pores::PoreNetwork rebuilt, std::span<const Vec3> position, const Domain& domain);
+  // Every bridge stretched past its rupture distance ruptures (d3) instead of being refused, as
+  // at the set-up of fixed grains (moving grains, and their restarts).
+  void set_moving(bool moving) { moving_ = moving; }
+  // Puts back the rebuild counters of `r` (a rebuild that only a checkpoint asked for).
+  void restore_counters(const Report& r) { report_.rebuilds = r.rebuilds, report_.rebuild_change = r.rebuild_change; }
+  // The liquid's force on each grain slot (3 per slot): pore bodies and menisci of the clusters at
+  // their pressures (pores::cone_patch_vector_area, meniscus_grain_forces) and every bridge that
+  // is not submerged in a filled pore (the bridge law's force at its volume and gap). Each
+  // cluster's forces are made to sum to zero (a massless body); returns the sum over clusters of
+  // the magnitude of what was taken back over the sum of their force magnitudes.
+  double grain_forces(std::span<const Vec3> position, const Domain& domain, std::vector<double>& force) const;
 
   // --- state
   double liquid_volume() const;  // all liquid: free bridges, clusters, films
@@ -162,7 +199,8 @@ class FunicularLiquid {
   static constexpr std::int64_t kNoBody = std::numeric_limits<std::int64_t>::max();
 
   // --- bridges and geometry
-  void prepare_sites();  // per-face bridges, bridges per grain, rupture volumes
+  void prepare_sites();
+  void set_gaps(std::span<const Vec3> position, const Domain& domain);  // per-face bridges, bridges per grain, rupture volumes
   std::int64_t bridge_of(std::uint32_t slot_a, std::uint32_t slot_b) const;
   std::optional<double> bridge_volume_at(std::uint32_t b, double pressure) const;  // nullopt: cannot span the gap
   double bridge_pressure_of(std::uint32_t b, double volume) const;
@@ -170,7 +208,9 @@ class FunicularLiquid {
   double bridge_area(std::uint32_t b, double volume) const;
   pores::Throat throat(std::uint32_t face, int side) const;
   Vec3 vertex(std::uint32_t v) const { return net_->vertex(v); }
-  double vertex_radius(std::uint32_t v) const { return net_->vradius[v]; }
+  // A wall foot (radius 0) is to the menisci a sphere of negligible radius (as in the pressure
+  // model), so that a meniscus can meet the wall there.
+  double vertex_radius(std::uint32_t v) const { return std::max(net_->vradius[v], point_radius_); }
 
   // --- clusters
   // The component of wet throats and filled pores reached from `seed` (through filled pores and
@@ -228,6 +268,8 @@ class FunicularLiquid {
   // smallest volume and lowest pressure of a bridge in a cluster.
   std::vector<double> stable_volume_, stable_pressure_;
   bool sites_ready_ = false;
+  bool moving_ = false;
+  double point_radius_ = 0;  // 1e-9 of the largest grain radius
 
   // the state
   std::vector<BridgeSite> sites_;

@@ -37,13 +37,21 @@ class GrainPositions {
   std::vector<int> counts_, displs_;
 };
 
-// What the pore stages of moving grains share.
-struct PoreGrainCoupling {
-  explicit PoreGrainCoupling(std::vector<std::uint64_t> sorted_ids) : positions(std::move(sorted_ids)) {}
+// The grains' positions (slot order) and a replicated liquid model's force on each slot, which
+// PoreLiquidForces applies; the pressure and the funicular models of moving grains fill it.
+struct GrainLiquidForces {
+  explicit GrainLiquidForces(std::vector<std::uint64_t> sorted_ids) : positions(std::move(sorted_ids)) {}
   GrainPositions positions;
   std::vector<Vec3> followed;      // positions the network's vertices stand at (slot order)
   std::vector<Vec3> displacement;  // scratch
   std::vector<double> force;       // the liquid's force on each slot, 3 per slot
+  // displacement = minimum image of (gathered positions - followed), slot by slot.
+  void displacements(const Domain& domain);
+};
+
+// What the pore stages of moving grains share.
+struct PoreGrainCoupling : GrainLiquidForces {
+  explicit PoreGrainCoupling(std::vector<std::uint64_t> sorted_ids) : GrainLiquidForces(std::move(sorted_ids)) {}
   // Triangulates the grains at the given positions (slot order), as at the start.
   std::function<pores::PoreNetwork(std::span<const Vec3>)> rebuild;
   Domain domain;
@@ -58,12 +66,12 @@ struct PoreGrainCoupling {
 // liquid's force from the end of the last step.
 class PoreLiquidForces : public Stage {
  public:
-  explicit PoreLiquidForces(std::shared_ptr<const PoreGrainCoupling> coupling) : coupling_(std::move(coupling)) {}
+  explicit PoreLiquidForces(std::shared_ptr<const GrainLiquidForces> coupling) : coupling_(std::move(coupling)) {}
   std::string name() const override { return "pore_forces"; }
   void run(SimulationState& s) override;
 
  private:
-  std::shared_ptr<const PoreGrainCoupling> coupling_;
+  std::shared_ptr<const GrainLiquidForces> coupling_;
 };
 
 class PoreLiquidUpdate : public Stage {
