@@ -14,6 +14,9 @@
 //               contact order kept (both ends of each contact scattered in memory)
 //   rand-i/128  random permutation, contacts re-sorted by (i, j) as the code's reindex does
 //               (i walks forward, j is scattered)
+//   sfc+check/K the code's order, criterion violation at tolerance 0 with a check every K sweeps
+//               (the cost of the checks on top of the sweeps); then the check alone is timed
+//               (NlgsSolver::violation: seconds per check and the violation it finds)
 // updates/s = (contacts + wall contacts) * sweeps / seconds.
 #include <mpi.h>
 
@@ -221,6 +224,26 @@ Measurement time_solve(const Problem& base, const NlgsParameters& prm, std::uint
   return m;
 }
 
+// The violation check alone (NlgsSolver::violation) on the iterate that the timed solve leaves:
+// seconds per check, best of the repeats of 10 checks, and the violation it finds.
+void time_checks(const Problem& base, const NlgsParameters& prm, std::uint64_t step, int repeats) {
+  Problem q = base;
+  NlgsSolver solver;
+  solver.solve(q.p, q.walls, q.c, q.w, prm, step);  // leaves its walls' normal velocities for the check
+  double best = INFINITY;
+  Violation v;
+  for (int r = 0; r < repeats; ++r) {
+    const auto t0 = Clock::now();
+    for (int k = 0; k < 10; ++k) v = solver.violation(q.p, q.walls, q.c, q.w, prm);
+    best = std::min(best, std::chrono::duration<double>(Clock::now() - t0).count() / 10);
+  }
+  const double m = double(q.c.size() + q.w.size());
+  std::printf("#   violation check: %.4f s per check (%.3e contacts/s), after %llu sweeps: normal %.3e, "
+              "friction %.3e (length per step / R)\n",
+              best, m / best, (unsigned long long)prm.max_iterations, v.normal, v.friction);
+  std::fflush(stdout);
+}
+
 Problem random_relabel(const Problem& base, std::uint64_t seed, bool resort, const Domain& domain) {
   Problem q = base;
   const std::size_t n = q.p.size();
@@ -338,9 +361,14 @@ int run(int argc, char** argv) {
     std::printf("#   %zu pair contacts (%.2f per grain, %zu carrying impulse), %zu wall contacts\n", base.c.size(),
                 double(base.c.size()) / lat.n, active, base.w.size());
 
-    auto add = [&](const std::string& name, const Problem& q, std::uint64_t bs) {
+    auto add = [&](const std::string& name, const Problem& q, std::uint64_t bs, std::uint64_t check_every = 0) {
       NlgsParameters p2 = prm;
       p2.block_size = bs;
+      if (check_every) {  // criterion violation at tolerance 0: every check runs, none stops the solve
+        p2.criterion = StopCriterion::Violation;
+        p2.violation_tolerance = 0;
+        p2.check_every = check_every;
+      }
       Row r{lat.n, name, bs, m, time_solve(q, p2, step, o.repeats), 0, 0};
       locality(q, r.pair_span, r.step_span);
       std::printf("#   %-10s block %3llu: %.4f s (median %.4f), %.3e updates/s\n", name.c_str(),
@@ -349,6 +377,9 @@ int run(int argc, char** argv) {
       rows.push_back(r);
     };
     add("sfc", base, 128);
+    add("sfc+check/10", base, 128, 10);
+    add("sfc+check/1", base, 128, 1);
+    time_checks(base, prm, step, o.repeats);
     add("sfc", base, 1);
     const Problem rnd = random_relabel(base, o.seed + 1, false, st.domain);
     add("rand", rnd, 128);

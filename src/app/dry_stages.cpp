@@ -173,7 +173,8 @@ void ContactSolve::run(SimulationState& s) {
   }
   move_glued(s, solver_.wall_normal_velocity());
   const std::uint64_t local = s.contacts.size() + s.wall_contacts.size();
-  if (comm.sum(local) == 0) report.converged = true;
+  if (comm.sum(local) == 0) report.converged = report.violation_measured = true;
+  const bool by_violation = prm_.criterion == StopCriterion::Violation;
   for (std::uint64_t it = 1; it <= prm_.max_iterations && !report.converged; ++it) {
     if (across_ranks) {
       ghosts.remember_velocities(p);
@@ -191,8 +192,23 @@ void ContactSolve::run(SimulationState& s) {
     report.contact_updates += local;
     report.residual = sums[1] > 0 ? sums[0] / sums[1] : 0.0;
     if (!(report.residual == report.residual)) break;
-    report.converged = report.residual <= prm_.tolerance;
+    // Every rank takes the same decisions: the residual is reduced, the step and the flags agree.
+    const bool last = it == prm_.max_iterations;
+    if (!by_violation) report.converged = report.residual <= prm_.tolerance;
+    if (by_violation ? it % prm_.check_every == 0 || last : s.measure_violation && (report.converged || last)) {
+      // at the iterate every rank now holds (ghosts refreshed, walls reduced): one pass over the
+      // local contacts, then one reduction (maximum of two numbers: exact in any order)
+      const Violation v = solver_.violation(p, s.walls, s.contacts, s.wall_contacts, prm_);
+      double m[2] = {v.normal, v.friction};
+      if (across_ranks) comm.max(m);
+      report.violation = {m[0], m[1]};
+      report.violation_measured = true;
+      ++report.checks;
+      if (by_violation) report.converged = report.violation.largest() <= prm_.violation_tolerance;
+    }
   }
+  report.capped = !report.converged && report.iterations == prm_.max_iterations;
+  if (report.capped) ++s.capped_steps;
   solver_.finish(s.walls, s.wall_contacts, prm_.dt);
   for (const GluedContact& g : glued_contacts_) {  // their push is part of the wall's load
     const double f = g.sign / prm_.dt;
@@ -252,6 +268,10 @@ void add_dry_stages(Pipeline& pipeline, const scene::Scene& scene, const Simulat
   prm.max_iterations = scene.solver.max_iterations;
   prm.seed = scene.solver.seed;
   prm.block_size = scene.solver.block_size;
+  prm.criterion = scene.solver.criterion == scene::SolverSpec::Criterion::Violation ? StopCriterion::Violation
+                                                                                    : StopCriterion::ImpulseChange;
+  prm.violation_tolerance = scene.solver.violation_tolerance;
+  prm.check_every = scene.solver.check_every;
   pipeline.add(std::make_unique<ContactSolve>(ctx, prm));
   pipeline.add(std::make_unique<IntegratePositions>(ctx, state.domain));
 }

@@ -152,6 +152,10 @@ void Simulation::step() {
     const auto& owners = ctx_->decomposition.owners();
     step_start_owners_.assign(owners.begin(), owners.end());
   }
+  // The constraint violation is measured for the series rows' steps (under criterion violation
+  // on every step anyway); a protocol's phase may end, with a row, after any step.
+  const std::uint64_t next = state_.step + 1;
+  state_.measure_violation = next % scene_.output.every == 0 || next >= scene_.steps || phase_ >= 0;
   pipeline_.run(state_, [this](const SimulationState& s, const std::string& stage) { guard_->check(s, stage); });
   ++state_.step;
 }
@@ -224,7 +228,11 @@ void Simulation::write_profile() const {
                           {"partitions", ctx_->decomposition.partitions()}});
 }
 
-void Simulation::progress_line(const std::vector<double>& row, double wall_seconds) const {
+// The progress line warns when at least this fraction of the steps since the previous row (and
+// at least one) ended at solver.max_iterations without meeting the stopping criterion.
+constexpr double kCappedWarningFraction = 0.1;
+
+void Simulation::progress_line(const std::vector<double>& row, double wall_seconds, std::uint64_t steps) const {
   if (!options_.progress || rank_ != 0) return;
   const double done = double(state_.step) / double(scene_.steps);
   const double per_step = wall_seconds / double(std::max<std::uint64_t>(1, state_.step - first_step_));
@@ -235,10 +243,21 @@ void Simulation::progress_line(const std::vector<double>& row, double wall_secon
   if (phase_ >= 0)
     std::snprintf(inertial + std::strlen(inertial), sizeof inertial - std::strlen(inertial), " phase=%lld",
                   static_cast<long long>(phase_));
+  // At the end of the line: a warning when many steps since the previous row were capped.
+  char warning[192] = "";
+  const std::uint64_t capped = state_.capped_steps;
+  if (capped > 0 && double(capped) >= kCappedWarningFraction * double(steps))
+    std::snprintf(warning, sizeof warning,
+                  " WARNING: %" PRIu64 " of %" PRIu64 " steps capped at solver.max_iterations=%" PRIu64
+                  " without meeting criterion %s",
+                  capped, steps, scene_.solver.max_iterations,
+                  scene_.solver.criterion == scene::SolverSpec::Criterion::Violation ? "violation" : "impulse_change");
+  // row[7], row[8]: contacts, wall_contacts (dry_series_columns)
   std::printf("step %" PRIu64 "/%" PRIu64 " (%5.1f%%) t=%.6g iterations=%" PRIu64
-              " residual=%.2e contacts=%.0f%s ETA %.0f s\n",
+              " residual=%.2e violation=%.2e contacts=%.0f%s ETA %.0f s%s\n",
               state_.step, scene_.steps, 100 * done, state_.time(), state_.last_solve.iterations,
-              state_.last_solve.residual, row[5] + row[6], inertial, per_step * double(scene_.steps - state_.step));
+              state_.last_solve.residual, state_.last_solve.violation.largest(), row[7] + row[8], inertial,
+              per_step * double(scene_.steps - state_.step), warning);
   std::fflush(stdout);
 }
 
@@ -303,7 +322,9 @@ void Simulation::write_due_output(io::SeriesWriter* series, bool phase_end) {
     const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
     const std::vector<double> row = series_row(t);
     if (rank_ == 0) series->append(row);
-    progress_line(row, t);
+    progress_line(row, t, s - last_row_step_);
+    state_.capped_steps = 0;  // capped_steps counts from row to row
+    last_row_step_ = s;
   }
   if ((out.snapshot_every && s % out.snapshot_every == 0) || last) write_snapshot();
   if ((out.checkpoint_every && s % out.checkpoint_every == 0) || last || phase_end) write_checkpoint(false);
@@ -312,6 +333,7 @@ void Simulation::write_due_output(io::SeriesWriter* series, bool phase_end) {
 
 int Simulation::run() {
   started_ = std::chrono::steady_clock::now();
+  last_row_step_ = state_.step;
   const std::unique_ptr<io::SeriesWriter> series = begin_output();
   // A signal that came during set-up (handlers are installed by main before it) stops the
   // run at its first step boundary.

@@ -138,7 +138,8 @@ Vec3 stress_diagonal(const SimulationState& s, const parallel::Communicator& com
 }
 
 std::vector<std::string> dry_series_columns(const std::vector<Wall>& walls) {
-  std::vector<std::string> c = {"step", "time", "dt", "iterations", "residual", "contacts", "wall_contacts",
+  std::vector<std::string> c = {"step", "time", "dt", "iterations", "residual", "constraint_violation",
+                                "capped_steps", "contacts", "wall_contacts",
                                 "kinetic_energy", "rotational_energy", "max_overlap", "imbalance", "migrated", "wall_seconds"};
   for (const Wall& w : walls) {
     c.push_back("wall." + w.name + ".position");
@@ -152,7 +153,7 @@ void append_dry_series(const SimulationState& s, const parallel::Context& ctx, d
                        std::vector<double>& v) {
   const parallel::Communicator& comm = ctx.comm;
   v.insert(v.end(), {double(s.step), s.time(), s.dt, double(s.last_solve.iterations), s.last_solve.residual,
-                     double(comm.sum(std::uint64_t(s.contacts.size()))),
+                     s.last_solve.violation.largest(), double(s.capped_steps), double(comm.sum(std::uint64_t(s.contacts.size()))),
                      double(comm.sum(std::uint64_t(s.wall_contacts.size()))), kinetic_energy(s, comm),
                      rotational_energy(s, comm), comm.max(s.max_overlap),
                      ctx.decomposition.imbalance(s.particles, s.contacts), double(comm.sum(ctx.ghosts.migrated())),

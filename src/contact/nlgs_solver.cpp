@@ -34,6 +34,50 @@ inline void solve_local(const double u[3], const double n[3], const double r0[3]
   for (int a = 0; a < 3; ++a) r[a] = rn * n[a] + scale * t[a];
 }
 
+// The relative velocity of the contact points of pair (i, j) with normal n from i to j:
+// u = v_j - v_i - (R_j w_j + R_i w_i) x n.
+inline void pair_velocity(const Particles& p, std::uint32_t i, std::uint32_t j, const double n[3], double u[3]) {
+  const double ri = p.radius[i], rj = p.radius[j];
+  const double ax = rj * p.wx[j] + ri * p.wx[i], ay = rj * p.wy[j] + ri * p.wy[i], az = rj * p.wz[j] + ri * p.wz[i];
+  u[0] = p.vx[j] - p.vx[i] - (ay * n[2] - az * n[1]);
+  u[1] = p.vy[j] - p.vy[i] - (az * n[0] - ax * n[2]);
+  u[2] = p.vz[j] - p.vz[i] - (ax * n[1] - ay * n[0]);
+}
+
+// The same for grain j on a wall (body i) whose normal velocity is wall_vn: the wall moves with
+// its prescribed tangential velocity plus that (possibly free) normal part.
+inline void wall_velocity(const Particles& p, const Wall& wall, double wall_vn, std::uint32_t j, const double n[3],
+                          double u[3]) {
+  const double rj = p.radius[j];
+  const double vn_extra = wall_vn - dot(wall.velocity, wall.normal);
+  const double vw[3] = {wall.velocity.x + vn_extra * n[0], wall.velocity.y + vn_extra * n[1],
+                        wall.velocity.z + vn_extra * n[2]};
+  const double ax = rj * p.wx[j], ay = rj * p.wy[j], az = rj * p.wz[j];
+  u[0] = p.vx[j] - vw[0] - (ay * n[2] - az * n[1]);
+  u[1] = p.vy[j] - vw[1] - (az * n[0] - ax * n[2]);
+  u[2] = p.vz[j] - vw[2] - (ax * n[1] - ay * n[0]);
+}
+
+// The velocity errors of one contact (struct Violation, before the scaling by dt / R_min):
+// normal, from Signorini with the gap term directly (exact, no Delassus entry where the contact
+// interpenetrates); friction, W_tt |r'_t - r_t| with r' the exact local solution.
+inline void local_error(const double u[3], const double n[3], const double r0[3], double gap_velocity,
+                        double inv_an, double inv_at, double mu, double cohesion, double& normal, double& friction) {
+  const double un = u[0] * n[0] + u[1] * n[1] + u[2] * n[2];
+  const double rn0 = r0[0] * n[0] + r0[1] * n[1] + r0[2] * n[2];
+  const double opening = un + gap_velocity;  // >= 0 required; > 0 only without force
+  normal = opening < 0 ? -opening : std::max(0.0, std::min(opening, (rn0 + cohesion) / inv_an));
+  double r[3];
+  solve_local(u, n, r0, gap_velocity, inv_an, inv_at, mu, cohesion, r);
+  const double drn = (r[0] * n[0] + r[1] * n[1] + r[2] * n[2]) - rn0;
+  double d2 = 0;
+  for (int a = 0; a < 3; ++a) {
+    const double d = (r[a] - r0[a]) - drn * n[a];
+    d2 += d * d;
+  }
+  friction = std::sqrt(d2) / inv_at;
+}
+
 // Applies the impulse increment dr at the contact point -R n of grain j (and, for a pair,
 // -dr at +R n of grain i: both turn by -I^-1 R (n x dr)).
 inline void push_grain(Particles& p, std::uint32_t j, double sign, const double n[3], const double dr[3]) {
@@ -55,11 +99,8 @@ inline void accumulate(const double r[3], const double dr[3], Sums& s) {
 inline void relax_pair(Particles& p, ContactSet& c, std::size_t k, double inv_dt, double mu, Sums& s) {
   const std::uint32_t i = c.i[k], j = c.j[k];
   const double n[3] = {c.nx[k], c.ny[k], c.nz[k]};
-  const double ri = p.radius[i], rj = p.radius[j];
-  // u = v_j - v_i - (R_j w_j + R_i w_i) x n
-  const double ax = rj * p.wx[j] + ri * p.wx[i], ay = rj * p.wy[j] + ri * p.wy[i], az = rj * p.wz[j] + ri * p.wz[i];
-  const double u[3] = {p.vx[j] - p.vx[i] - (ay * n[2] - az * n[1]), p.vy[j] - p.vy[i] - (az * n[0] - ax * n[2]),
-                       p.vz[j] - p.vz[i] - (ax * n[1] - ay * n[0])};
+  double u[3];
+  pair_velocity(p, i, j, n, u);
   const double r0[3] = {c.rx[k], c.ry[k], c.rz[k]};
   double r[3];
   solve_local(u, n, r0, c.gap[k] * inv_dt, c.inv_an[k], c.inv_at[k], mu, c.cohesion[k], r);
@@ -79,14 +120,8 @@ inline void relax_wall(Particles& p, const std::vector<Wall>& walls, WallContact
   const std::uint32_t w = c.wall[k], j = c.particle[k];
   const Wall& wall = walls[w];
   const double n[3] = {wall.normal.x, wall.normal.y, wall.normal.z};
-  const double rj = p.radius[j];
-  // wall velocity: prescribed tangential part plus its (possibly free) normal part
-  const double vn_extra = wall_vn[w] - dot(wall.velocity, wall.normal);
-  const double vw[3] = {wall.velocity.x + vn_extra * n[0], wall.velocity.y + vn_extra * n[1],
-                        wall.velocity.z + vn_extra * n[2]};
-  const double ax = rj * p.wx[j], ay = rj * p.wy[j], az = rj * p.wz[j];
-  const double u[3] = {p.vx[j] - vw[0] - (ay * n[2] - az * n[1]), p.vy[j] - vw[1] - (az * n[0] - ax * n[2]),
-                       p.vz[j] - vw[2] - (ax * n[1] - ay * n[0])};
+  double u[3];
+  wall_velocity(p, wall, wall_vn[w], j, n, u);
   const double r0[3] = {c.rx[k], c.ry[k], c.rz[k]};
   double r[3];
   solve_local(u, n, r0, c.gap[k] * inv_dt, c.inv_an[k], c.inv_at[k], wall_mu[w], 0.0, r);
@@ -163,19 +198,62 @@ void NlgsSolver::finish(std::vector<Wall>& walls, const WallContactSet& w, doubl
     walls[w.wall[k]].force = walls[w.wall[k]].force - (1.0 / dt) * Vec3{w.rx[k], w.ry[k], w.rz[k]};
 }
 
+Violation NlgsSolver::violation(const Particles& p, const std::vector<Wall>& walls, const ContactSet& c,
+                                const WallContactSet& w, const NlgsParameters& prm) const {
+  const double inv_dt = 1.0 / prm.dt;
+  // maxima of the velocity errors over R_min; the factor dt is applied once at the end (a
+  // positive factor keeps the maximum: rounding is monotone)
+  double normal = 0, friction = 0;
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    const std::uint32_t i = c.i[k], j = c.j[k];
+    const double n[3] = {c.nx[k], c.ny[k], c.nz[k]};
+    double u[3];
+    pair_velocity(p, i, j, n, u);
+    const double r0[3] = {c.rx[k], c.ry[k], c.rz[k]};
+    double en, et;
+    local_error(u, n, r0, c.gap[k] * inv_dt, c.inv_an[k], c.inv_at[k], prm.friction, c.cohesion[k], en, et);
+    const double inv_r = 1.0 / std::min(p.radius[i], p.radius[j]);
+    normal = std::max(normal, en * inv_r);
+    friction = std::max(friction, et * inv_r);
+  }
+  for (std::size_t k = 0; k < w.size(); ++k) {
+    const std::uint32_t wi = w.wall[k], j = w.particle[k];
+    const Wall& wall = walls[wi];
+    const double n[3] = {wall.normal.x, wall.normal.y, wall.normal.z};
+    double u[3];
+    wall_velocity(p, wall, wall_vn_[wi], j, n, u);
+    const double r0[3] = {w.rx[k], w.ry[k], w.rz[k]};
+    double en, et;
+    local_error(u, n, r0, w.gap[k] * inv_dt, w.inv_an[k], w.inv_at[k], wall_mu_[wi], 0.0, en, et);
+    const double inv_r = 1.0 / p.radius[j];
+    normal = std::max(normal, en * inv_r);
+    friction = std::max(friction, et * inv_r);
+  }
+  return {prm.dt * normal, prm.dt * friction};
+}
+
 NlgsReport NlgsSolver::solve(Particles& p, std::vector<Wall>& walls, ContactSet& c, WallContactSet& w,
                              const NlgsParameters& prm, std::uint64_t step) {
   begin(p, walls, c, w);
   NlgsReport report;
-  if (c.size() + w.size() == 0) report.converged = true;
+  const bool by_violation = prm.criterion == StopCriterion::Violation;
+  if (c.size() + w.size() == 0) report.converged = report.violation_measured = true;
   for (std::uint64_t it = 1; it <= prm.max_iterations && !report.converged; ++it) {
     const Sums sums = sweep(p, walls, c, w, prm, step, it);
     report.iterations = it;
     report.contact_updates += c.size() + w.size();
     report.residual = sums.total > 0 ? sums.change / sums.total : 0.0;
     if (!(report.residual == report.residual)) break;  // NaN: the caller reports the breakdown
-    report.converged = report.residual <= prm.tolerance;
+    const bool last = it == prm.max_iterations;
+    if (!by_violation) report.converged = report.residual <= prm.tolerance;
+    if (by_violation ? it % prm.check_every == 0 || last : prm.measure_violation && (report.converged || last)) {
+      report.violation = violation(p, walls, c, w, prm);
+      report.violation_measured = true;
+      ++report.checks;
+      if (by_violation) report.converged = report.violation.largest() <= prm.violation_tolerance;
+    }
   }
+  report.capped = !report.converged && report.iterations == prm.max_iterations;
   finish(walls, w, prm.dt);
   return report;
 }

@@ -84,7 +84,21 @@ std::vector<Parameter> build_table() {
        "Pairs closer than this fraction of the smallest radius (plus twice the distance the fastest grain "
        "moves in a step) enter the contact solve."},
       {"solver.tolerance", VT::Real, "1e-5", "-", B::Positive, false,
-       "NLGS stops when the relative impulse change of a sweep (sum of the increments over sum of the impulses, L1) falls below this."},
+       "Criterion impulse_change: NLGS stops when the relative impulse change of a sweep (sum of the increments over "
+       "sum of the impulses, L1) falls below this."},
+      {"solver.criterion", VT::Choice, "impulse_change", "-", B::None, false,
+       "Stopping test of the NLGS sweeps: impulse_change (solver.tolerance on the relative impulse change of one "
+       "sweep; cheap, but a slowly converging solve, e.g. load creeping up a tall column, changes little per "
+       "sweep and passes it early) or violation (solver.violation_tolerance on the constraint violation, series "
+       "column constraint_violation, checked every solver.check_every sweeps and after the last)."
+       , {"impulse_change", "violation"}},
+      {"solver.violation_tolerance", VT::Real, "1e-6", "-", B::Positive, false,
+       "Criterion violation: NLGS stops when the constraint violation (series column constraint_violation: the "
+       "largest interpenetration or Coulomb-forbidden slip over the step that the contacts' exact local solves "
+       "would still remove, over the smaller grain radius) is at most this."},
+      {"solver.check_every", VT::Integer, "10", "-", B::AtLeastOne, false,
+       "Criterion violation: sweeps between checks of the constraint violation (each costs about half a sweep "
+       "and, on several ranks, one reduction); the last sweep is always checked."},
       {"solver.max_iterations", VT::Integer, "1000", "-", B::AtLeastOne, false, "Hard cap on NLGS sweeps per step."},
       {"solver.seed", VT::Integer, "12345", "-", B::None, false, "Seed of the block-random sweep order."},
       {"solver.block_size", VT::Integer, "128", "-", B::AtLeastOne, false,
@@ -203,6 +217,14 @@ std::string scene_keys_markdown() {
         "| column | unit | meaning |\n|---|---|---|\n"
         "| `step`, `time`, `dt` | -, time, time | steps completed, the time (step * dt while dt never changed: Protocols), the step |\n"
         "| `iterations`, `residual` | -, - | NLGS sweeps of the last step and its relative impulse change |\n"
+        "| `constraint_violation` | - | the row's step's constraint violation after its last sweep: the largest, over "
+        "grain-grain and grain-wall contacts, of the interpenetration or the Coulomb-forbidden slip over the step "
+        "that the contacts' exact local solves would still remove, over the smaller grain radius (dt \\|W (r' - r)\\| "
+        "/ R_min; docs/ARCHITECTURE.md, Contact Dynamics); what solver.criterion violation stops on. 0 where no "
+        "contact solve ran |\n"
+        "| `capped_steps` | - | steps since the previous row (this run: a restart between rows counts from the "
+        "restart) whose solve reached solver.max_iterations without meeting solver.criterion; the progress line "
+        "warns when they are at least 10 % of those steps |\n"
         "| `contacts`, `wall_contacts` | - | grain-grain and grain-wall pairs in the contact solve (gap below the "
         "search margin), loaded or not |\n"
         "| `kinetic_energy`, `rotational_energy` | energy | translational plus rotational energy of the grains; "

@@ -605,6 +605,10 @@ Scene build(const Context& ctx, YAML::Node root, const std::string& scene_dir) {
   s.solver.max_iterations = sv["max_iterations"].as<std::uint64_t>();
   s.solver.seed = sv["seed"].as<std::uint64_t>();
   s.solver.block_size = sv["block_size"].as<std::uint64_t>();
+  s.solver.criterion = sv["criterion"].as<std::string>() == "violation" ? SolverSpec::Criterion::Violation
+                                                                       : SolverSpec::Criterion::ImpulseChange;
+  s.solver.violation_tolerance = sv["violation_tolerance"].as<double>();
+  s.solver.check_every = sv["check_every"].as<std::uint64_t>();
 
   auto t = root["time"];
   s.dt = t["dt"].as<double>();

@@ -49,7 +49,12 @@ class PredictFreeVelocities : public Stage {
 
 // Block Gauss-Seidel: NLGS sweeps inside the rank, then ghost corrections summed into their
 // owners and owners' velocities sent back, stress walls' velocity changes summed, and the
-// residual reduced over all ranks — once per sweep.
+// residual reduced over all ranks — once per sweep. The stopping test is solver.criterion: the
+// relative impulse change of a sweep, or the constraint violation (NlgsSolver::violation, one
+// pass and one max-reduction of two numbers) every solver.check_every sweeps and at the last;
+// under the first the violation is measured once, after the last sweep, on the steps that ask
+// for it (SimulationState::measure_violation: series rows). A step that ends at
+// solver.max_iterations without meeting its criterion counts in SimulationState::capped_steps.
 class ContactSolve : public Stage {
  public:
   ContactSolve(std::shared_ptr<parallel::Context> ctx, const NlgsParameters& prm) : ctx_(std::move(ctx)), prm_(prm) {}

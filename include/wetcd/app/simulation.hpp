@@ -78,7 +78,8 @@ class Simulation {
   void write_checkpoint(bool at_failure);
   void write_snapshot();
   void write_profile() const;
-  void progress_line(const std::vector<double>& row, double wall_seconds) const;
+  // steps: since the previous row (the warning on capped solves counts over them)
+  void progress_line(const std::vector<double>& row, double wall_seconds, std::uint64_t steps) const;
 
   scene::Scene scene_;
   RunOptions options_;
@@ -94,6 +95,7 @@ class Simulation {
   std::shared_ptr<parallel::Context> ctx_;
   std::vector<io::XdmfEntry> snapshots_;
   std::uint64_t first_step_ = 0;  // of this run (restart step or 0)
+  std::uint64_t last_row_step_ = 0;  // of the last series row (this run)
   std::optional<io::StateRecord> restart_record_;  // read once, until the state is restored
   // The protocol phase of this run (-1: no protocol; the protocol's length: all phases ended)
   // and where it began; phase_ended_ once its condition held (the files then name the next).

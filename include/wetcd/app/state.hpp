@@ -53,6 +53,13 @@ struct SimulationState {
   std::vector<std::pair<double, double>> pending_bridge_values;
 
   NlgsReport last_solve;          // of the last step
+  // The contact solve measures the constraint violation after its last sweep under criterion
+  // impulse_change only when this is set (by the Simulation, for the steps that end in a series
+  // row); criterion violation measures it anyway.
+  bool measure_violation = false;
+  // Steps since the last series row whose contact solve reached solver.max_iterations without
+  // meeting its criterion (the series' capped_steps; reset by each row, this run only).
+  std::uint64_t capped_steps = 0;
   double max_overlap = 0;         // at the end of the last step, length
   std::uint64_t contact_updates = 0;  // summed over all steps of this run
   std::uint64_t ruptures = 0, formations = 0;  // bridges this rank ruptured / formed, this run

@@ -45,10 +45,14 @@ struct WallSpec {
 };
 
 struct SolverSpec {
+  enum class Criterion { ImpulseChange, Violation };
   double tolerance = 0;
   std::uint64_t max_iterations = 0;
   std::uint64_t seed = 0;
   std::uint64_t block_size = 0;
+  Criterion criterion = Criterion::ImpulseChange;
+  double violation_tolerance = 0;  // length per step over the grain radius
+  std::uint64_t check_every = 0;
 };
 
 struct OutputSpec {
