@@ -95,9 +95,10 @@ std::vector<Parameter> build_table() {
       {"solver.violation_tolerance", VT::Real, "1e-6", "-", B::Positive, false,
        "Criterion violation: NLGS stops when the constraint violation (series column constraint_violation: the "
        "largest interpenetration or Coulomb-forbidden slip over the step that the contacts' exact local solves "
-       "would still remove, over the smaller grain radius) is at most this."},
+       "would still remove, over the smaller grain radius) is at most this. A length per step over R: 1e-6 lets a "
+       "step leave at most 1e-6 R of overlap beyond the gap it closes (compare max_overlap)."},
       {"solver.check_every", VT::Integer, "10", "-", B::AtLeastOne, false,
-       "Criterion violation: sweeps between checks of the constraint violation (each costs about half a sweep "
+       "Criterion violation: sweeps between checks of the constraint violation (each costs about as much as a sweep "
        "and, on several ranks, one reduction); the last sweep is always checked."},
       {"solver.max_iterations", VT::Integer, "1000", "-", B::AtLeastOne, false, "Hard cap on NLGS sweeps per step."},
       {"solver.seed", VT::Integer, "12345", "-", B::None, false, "Seed of the block-random sweep order."},

@@ -112,3 +112,20 @@ def test_capped_pendular_shear_restarts_bitwise(wetcd_exe, kappa, ranks, tmp_pat
     scene = shear_scene(tmp_path, kappa=kappa, steps=400, count=250)
     series = assert_restart_is_bitwise(wetcd_exe, ranks, scene, 400, tmp_path)
     assert (series["iterations"][1:] == 50).any(), "the solve is meant to end at its cap"
+
+
+@pytest.mark.parametrize("ranks", [1, 2])
+def test_violation_criterion_restarts_bitwise(wetcd_exe, ranks, tmp_path):
+    # solver.criterion violation (one max-reduction per check across ranks) on the pendular shear
+    # cell, whose bridges shift the bounds by their cohesion: checks every 5 sweeps, a tolerance
+    # that some steps meet and others end at the 50-sweep cap (capped_steps, a series column)
+    if ranks > 1 and MPIRUN is None:
+        pytest.skip("mpirun not installed")
+    scene = shear_scene(tmp_path, kappa="0", steps=400, count=250)
+    scene.write_text(scene.read_text().replace(
+        "solver: {tolerance: 1e-3, max_iterations: 50}",
+        "solver: {criterion: violation, violation_tolerance: 1e-6, check_every: 5, max_iterations: 50}"))
+    assert "criterion: violation" in scene.read_text()
+    series = assert_restart_is_bitwise(wetcd_exe, ranks, scene, 400, tmp_path)
+    assert (series["capped_steps"][1:] > 0).any() and (series["iterations"][1:] % 5 == 0).all()
+    assert (series["constraint_violation"][1:] > 0).all()
