@@ -47,12 +47,17 @@ def cpu_model():
     return "unknown"
 
 
+# Left out of the series hash: wall_seconds (a clock), and the columns added on 2026-12-20 (issue 16:
+# the stopping criterion), so that the reference recorded before them still checks every older column.
+UNHASHED_COLUMNS = {"wall_seconds", "constraint_violation", "capped_steps"}
+
+
 def series_hash(path):
     rows = list(csv.reader(path.open()))
-    drop = rows[0].index("wall_seconds")
+    drop = {k for k, name in enumerate(rows[0]) if name in UNHASHED_COLUMNS}
     out = io.StringIO()
     for r in rows:
-        out.write(",".join(v for k, v in enumerate(r) if k != drop) + "\n")
+        out.write(",".join(v for k, v in enumerate(r) if k not in drop) + "\n")
     return hashlib.sha256(out.getvalue().encode()).hexdigest()
 
 
