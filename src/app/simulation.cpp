@@ -302,6 +302,7 @@ std::unique_ptr<io::SeriesWriter> Simulation::begin_output() {
     }
   }
   const std::vector<double> first_row = series_row(0.0);
+  if (!continue_series) state_.capped_steps = 0;  // a series' first row is a row: the count starts there
   if (rank_ == 0) {
     if (!continue_series) series->append(first_row);
     const std::string path = (fs::path(dir) / "scene.resolved.yaml").string();

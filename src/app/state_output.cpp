@@ -61,6 +61,7 @@ io::StateRecord record_state(const SimulationState& s, const scene::Scene& scene
   r.dt = s.dt;
   r.time_origin = s.time_origin;
   r.step_origin = s.step_origin;
+  r.capped_steps = s.capped_steps;
   r.ranks = P;
   r.scene_hash = scene.physics_hash;
   r.scene_name = scene.name;

@@ -13,6 +13,7 @@ force is the weight within 0.1 %.
 """
 import math
 
+import h5py
 import pytest
 
 from wetcd_post.series import read_series
@@ -112,6 +113,32 @@ def test_capped_steps_are_counted_and_the_progress_line_warns(run_wetcd, tmp_pat
     loose, stdout = run_column(run_wetcd, tmp_path, "loose", "solver.tolerance=1e-1", steps=20, every=5)
     assert list(loose["capped_steps"]) == [0, 0, 0, 0, 0]
     assert "WARNING" not in stdout
+
+
+def test_a_restart_between_rows_continues_capped_steps(run_wetcd, tmp_path):
+    # rows every 5 steps, checkpoints every 7: the checkpoint of step 7 carries the 2 steps since
+    # the row of step 5 (root attribute capped_steps); a restart from it in a copy of the output
+    # directory writes the same rows, capped_steps included
+    sets = ["solver.criterion=violation", "solver.violation_tolerance=1e-8", "solver.max_iterations=50",
+            "output.checkpoint_every=7"]
+    whole, _ = run_column(run_wetcd, tmp_path, "whole", *sets, steps=20, every=5)
+    assert whole["capped_steps"][1:].sum() >= 10
+    with h5py.File(tmp_path / "whole" / "checkpoint_00000007.h5", "r") as f:
+        assert 0 < f.attrs["capped_steps"] <= 2  # so the restart must carry it to match
+    out = tmp_path / "restarted"
+    out.mkdir()
+    for name in ("series.csv", "checkpoint_00000007.h5"):
+        (out / name).write_bytes((tmp_path / "whole" / name).read_bytes())
+    scene = tmp_path / "whole.yaml"
+    args = ["run", scene, "--output", out, "--restart", out / "checkpoint_00000007.h5"]
+    for s in sets:
+        args += ["--set", s]
+    rc, stdout, err = run_wetcd(args)
+    assert rc == 0, err
+    restarted = read_series(out)
+    for name in whole:
+        if name not in ("wall_seconds", "migrated"):
+            assert whole[name].tobytes() == restarted[name].tobytes(), name
 
 
 @pytest.mark.parametrize("key, value, expect", [

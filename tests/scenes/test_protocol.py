@@ -116,6 +116,8 @@ def test_triaxial_protocol_equals_its_phases_by_hand(wetcd_exe, triaxial_protoco
         for column in p:
             if column in IGNORED_COLUMNS | {"phase", "axial_strain", "volumetric_strain"}:
                 continue
+            if column == "capped_steps" and int(step) == e0:
+                continue  # counted since the previous row: the by-hand run has one at e0 - 1 that the protocol's has not
             assert p[column][k] == h[column][rows[int(step)]], (int(step), column)
         compared += 1
     assert compared >= len(p["step"]) - 1  # (the by-hand run has no row at e0 - 1 in the protocol's)

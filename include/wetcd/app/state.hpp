@@ -58,7 +58,7 @@ struct SimulationState {
   // row); criterion violation measures it anyway.
   bool measure_violation = false;
   // Steps since the last series row whose contact solve reached solver.max_iterations without
-  // meeting its criterion (the series' capped_steps; reset by each row, this run only).
+  // meeting its criterion (the series' capped_steps; reset by each row; checkpoints carry it).
   std::uint64_t capped_steps = 0;
   double max_overlap = 0;         // at the end of the last step, length
   std::uint64_t contact_updates = 0;  // summed over all steps of this run

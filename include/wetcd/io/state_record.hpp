@@ -23,6 +23,9 @@ struct StateRecord {
   std::int64_t protocol_phase = -1;
   std::uint64_t phase_start_step = 0;
   double phase_start_time = 0;
+  // Steps since the last series row whose contact solve was capped (SimulationState::capped_steps),
+  // so that a restart between rows continues the series' capped_steps; 0 from an older file.
+  std::uint64_t capped_steps = 0;
 
   // /particles, N rows, ascending id
   std::vector<std::uint64_t> id;
