@@ -2,6 +2,7 @@
 file(GLOB_RECURSE UNIT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
 add_executable(unit_tests ${UNIT_SOURCES})
 target_link_libraries(unit_tests PRIVATE wetcd_lib GTest::gtest)
+target_compile_definitions(unit_tests PRIVATE ${WETCD_BUILD_DEFINITIONS})
 target_include_directories(unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 set_target_properties(unit_tests PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 include(GoogleTest)
@@ -53,3 +54,12 @@ foreach(ranks 2 3)
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(unit_mpi.ranks${ranks} PROPERTIES LABELS mpi TIMEOUT 300)
 endforeach()
+
+# The installed package (docs/ECOSYSTEM.md): `cmake --install` into a prefix under the build
+# tree, an outside project built against it with find_package(wetcd) and with pkg-config, run on
+# three falling grains checked against the analytic free fall (tests/outside_project/).
+add_test(NAME outside_project
+         COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/outside_project -DCXX=${CMAKE_CXX_COMPILER}
+                 -DGENERATOR=${CMAKE_GENERATOR} -P ${PROJECT_SOURCE_DIR}/tests/outside_project/run.cmake)
+set_tests_properties(outside_project PROPERTIES LABELS install TIMEOUT 600)

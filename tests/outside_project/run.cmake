@@ -1,0 +1,76 @@
+# The outside-project test (tests/CMakeLists.txt, test `outside_project`): installs the build
+# tree into a temporary prefix, builds tests/outside_project against it twice (find_package(wetcd)
+# with CMake, and `pkg-config --cflags --libs wetcd` with the compiler alone), and runs both
+# programs, which check their figures against the analytic free fall and exit 0.
+# cmake -DBUILD_DIR=... -DSOURCE_DIR=... -DWORK_DIR=... -DCXX=... [-DGENERATOR=...] -P run.cmake
+foreach(var BUILD_DIR SOURCE_DIR WORK_DIR CXX)
+  if(NOT DEFINED ${var})
+    message(FATAL_ERROR "run.cmake: -D${var}=... is required")
+  endif()
+endforeach()
+
+# Runs a command, shows its output (a QUIET step only when it fails), stops the test on failure.
+function(run_step what)
+  set(args ${ARGN})
+  set(quiet FALSE)
+  if(args MATCHES "^QUIET;")
+    list(POP_FRONT args)
+    set(quiet TRUE)
+  endif()
+  string(TIMESTAMP t0 "%s")
+  execute_process(COMMAND ${args} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  string(TIMESTAMP t1 "%s")
+  math(EXPR seconds "${t1} - ${t0}")
+  if(quiet AND rc EQUAL 0)
+    message(STATUS "${what}: ok (${seconds} s)")
+  else()
+    message(STATUS "${what} (${seconds} s):\n${out}${err}")
+  endif()
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "${what} failed (${rc})")
+  endif()
+  set(step_output "${out}" PARENT_SCOPE)
+endfunction()
+
+file(REMOVE_RECURSE ${WORK_DIR})
+set(prefix ${WORK_DIR}/prefix)
+run_step("install into ${prefix}" QUIET ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix})
+foreach(f bin/wetcd include/wetcd/api.hpp include/wetcd/app/simulation.hpp lib/cmake/wetcd/wetcdConfig.cmake
+          lib/cmake/wetcd/wetcdConfigVersion.cmake lib/cmake/wetcd/wetcdTargets.cmake share/wetcd/bridge_table.h5)
+  if(NOT EXISTS ${prefix}/${f})
+    message(FATAL_ERROR "not installed: ${prefix}/${f}")
+  endif()
+endforeach()
+file(GLOB libs ${prefix}/lib*/libwetcd.a ${prefix}/lib/*/libwetcd.a)
+file(GLOB pcs ${prefix}/lib*/pkgconfig/wetcd.pc ${prefix}/lib/*/pkgconfig/wetcd.pc)
+if(NOT libs OR NOT pcs)
+  message(FATAL_ERROR "libwetcd.a or wetcd.pc not installed under ${prefix}")
+endif()
+run_step("installed wetcd --version" ${prefix}/bin/wetcd --version)
+
+# find_package(wetcd) from a CMake project
+if(NOT DEFINED GENERATOR)
+  set(GENERATOR "Unix Makefiles")
+endif()
+run_step("configure the outside project" QUIET ${CMAKE_COMMAND} -S ${SOURCE_DIR}/tests/outside_project -B ${WORK_DIR}/build
+         -G ${GENERATOR} -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_COMPILER=${CXX} -DCMAKE_PREFIX_PATH=${prefix})
+run_step("build the outside project" QUIET ${CMAKE_COMMAND} --build ${WORK_DIR}/build)
+run_step("run the outside project" ${WORK_DIR}/build/falling_grains)
+if(NOT step_output MATCHES "all figures ok")
+  message(FATAL_ERROR "falling_grains did not report its figures")
+endif()
+
+# the same program through pkg-config
+find_program(PKG_CONFIG pkg-config REQUIRED)
+list(GET pcs 0 pc)
+get_filename_component(pcdir ${pc} DIRECTORY)
+set(ENV{PKG_CONFIG_PATH} "${pcdir}:$ENV{PKG_CONFIG_PATH}")
+run_step("pkg-config" ${PKG_CONFIG} --cflags --libs wetcd)
+string(STRIP "${step_output}" flags)
+separate_arguments(flags UNIX_COMMAND "${flags}")
+run_step("compile with pkg-config's flags" ${CXX} -O2 ${SOURCE_DIR}/tests/outside_project/falling_grains.cpp
+         -o ${WORK_DIR}/falling_grains_pc ${flags})
+run_step("run the pkg-config build" ${WORK_DIR}/falling_grains_pc)
+if(NOT step_output MATCHES "all figures ok")
+  message(FATAL_ERROR "falling_grains (pkg-config) did not report its figures")
+endif()
