@@ -1,4 +1,6 @@
-"""Command line: python -m wetcd_post {series,snapshot,report,liquid,diffusion,imbibition,trimer,morphology,haines,triaxial} ..."""
+"""Command line: ``wetcd-post VERB ...`` (installed by ``pip install ./postproc``) or
+``python -m wetcd_post VERB ...``, VERB one of series, snapshot, report, liquid, diffusion,
+imbibition, trimer, morphology, haines, triaxial; ``VERB --help`` describes each."""
 from __future__ import annotations
 
 import argparse
@@ -7,10 +9,25 @@ from pathlib import Path
 from typing import List, Optional
 
 
-def _parser() -> argparse.ArgumentParser:
-    ap = argparse.ArgumentParser(prog="python -m wetcd_post",
-                                 description="Plots of a wetcd output directory.")
-    sub = ap.add_subparsers(dest="command", required=True)
+#: The verbs, in the order ``--help`` lists them.
+VERBS = ("series", "snapshot", "report", "liquid", "diffusion", "imbibition", "trimer", "morphology",
+         "haines", "triaxial")
+
+
+def _prog() -> str:
+    """``wetcd-post`` when run as the console command, else ``python -m wetcd_post``."""
+    name = Path(sys.argv[0]).name if sys.argv and sys.argv[0] else ""
+    return "wetcd-post" if name.startswith("wetcd-post") else "python -m wetcd_post"
+
+
+def _parser(prog: Optional[str] = None) -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(
+        prog=prog or _prog(),
+        description="Figures and tables of wetcd output directories (series.csv, snapshots, "
+                    "checkpoints). Quantities are in the units of the scene's numbers; plot "
+                    "labels name their dimension (length, time, mass).",
+        epilog="VERB --help describes a verb and its options. docs/ECOSYSTEM.md lists them all.")
+    sub = ap.add_subparsers(dest="command", required=True, metavar="VERB")
     s = sub.add_parser("series", help="plot DIR/series.csv against time")
     s.add_argument("dir", help="output directory (or a series.csv file)")
     s.add_argument("--png", help="output image (default DIR/series.png)")
@@ -22,7 +39,8 @@ def _parser() -> argparse.ArgumentParser:
                    help="view along this axis (default y)")
     s = sub.add_parser("report", help="series.png and the last snapshot's snapshot.png in DIR")
     s.add_argument("dir", help="output directory")
-    s.add_argument("--axis", choices=("x", "y", "z"), default="y")
+    s.add_argument("--axis", choices=("x", "y", "z"), default="y",
+                   help="view the last snapshot along this axis (default y)")
     from .liquid import add_commands
     add_commands(sub)
     from .pores import add_commands as add_pore_commands
@@ -31,6 +49,11 @@ def _parser() -> argparse.ArgumentParser:
     add_funicular_commands(sub)
     from .triaxial import add_commands as add_triaxial_commands
     add_triaxial_commands(sub)
+    # Each verb's --help opens with the line the verb list shows.
+    for action in sub._choices_actions:
+        verb = sub.choices[action.dest]
+        if not verb.description:
+            verb.description = action.help + "."
     return ap
 
 

@@ -17,16 +17,51 @@ from .snapshot import read_snapshot  # noqa: E402
 
 PathLike = Union[str, os.PathLike]
 
-#: Default panels: (column, y label, log scale).
+#: Default panels: (column, y label with its unit, log scale). wetcd has no unit system of its
+#: own: a quantity is in the units the scene's numbers are in (docs/SCENES.md), so the labels
+#: name the dimension (length, time, mass), and "-" a number without unit.
 DEFAULT_PANELS = (
-    ("kinetic_energy", "kinetic energy", True),
-    ("iterations", "iterations", False),
-    ("residual", "residual", True),
-    ("contacts", "contacts", False),
-    ("max_overlap", "max overlap", False),
+    ("kinetic_energy", "kinetic energy [mass length²/time²]", True),
+    ("iterations", "solver iterations [-]", False),
+    ("residual", "solver residual [-]", True),
+    ("contacts", "contacts [-]", False),
+    ("max_overlap", "max overlap [length]", False),
 )
+#: Units of the other columns a panel of their own may show (``--columns``).
+COLUMN_UNITS = {
+    "step": "-", "time": "time", "dt": "time", "iterations": "-", "residual": "-", "contacts": "-",
+    "wall_contacts": "-", "kinetic_energy": "mass length²/time²",
+    "rotational_energy": "mass length²/time²", "max_overlap": "length", "imbalance": "-",
+    "migrated": "-", "wall_seconds": "s", "stress_xx": "force/length²", "stress_yy": "force/length²",
+    "stress_zz": "force/length²", "liquid_volume": "length³", "solid_fraction": "-", "phase": "-",
+}
 LOG_COLUMNS = {"kinetic_energy", "residual"}
 AXES = {"x": 0, "y": 1, "z": 2}
+
+
+def column_label(column: str) -> str:
+    """A column's name with its unit, e.g. ``wall.floor.force [force]``."""
+    if column in COLUMN_UNITS:
+        return f"{column} [{COLUMN_UNITS[column]}]"
+    if column.startswith("wall.") and column.endswith(".force"):
+        return f"{column} [force]"
+    if column.startswith("wall.") and column.endswith(".position"):
+        return f"{column} [length]"
+    return column
+
+
+def scene_name(directory: PathLike) -> str:
+    """The scene's name, from DIR/scene.resolved.yaml (``name:``); else the directory's name."""
+    d = Path(directory)
+    d = d if d.is_dir() else d.parent
+    resolved = d / "scene.resolved.yaml"
+    if resolved.is_file():
+        for line in resolved.read_text(errors="replace").splitlines():
+            if line.startswith("name:"):
+                name = line[5:].strip().strip("'\"")
+                if name:
+                    return name
+    return d.resolve().name or str(d)
 
 
 def _plot_line(ax, t, y, label, log):
@@ -61,19 +96,19 @@ def plot_series(directory: PathLike, png: Optional[PathLike] = None,
         missing = [c for c in columns if c not in data]
         if missing:
             raise KeyError(f"series.csv has no column(s) {missing}; available: {list(data)}")
-        panels = [(c, [(c, c)], c in LOG_COLUMNS) for c in columns]
+        panels = [(column_label(c), [(c, c)], c in LOG_COLUMNS) for c in columns]
     else:
         for col, label, log in DEFAULT_PANELS:
             if col in data:
                 panels.append((label, [(col, col)], log))
         forces = [c for c in data if c.startswith("wall.") and c.endswith(".force")]
         if forces:
-            panels.append(("wall force (normal)", [(c, c[5:-6]) for c in forces], False))
+            panels.append(("wall force, normal [force]", [(c, c[5:-6]) for c in forces], False))
         stress = [c for c in ("stress_xx", "stress_yy", "stress_zz") if c in data]
         if stress:
-            panels.append(("stress diagonal", [(c, c) for c in stress], False))
+            panels.append(("stress diagonal [force/length²]", [(c, c) for c in stress], False))
         if "liquid_volume" in data:
-            panels.append(("liquid volume", [("liquid_volume", "liquid_volume")], False))
+            panels.append(("liquid volume [length³]", [("liquid_volume", "liquid_volume")], False))
     if not panels:
         raise ValueError(f"{directory}: nothing to plot, columns are {list(data)}")
 
@@ -95,9 +130,9 @@ def plot_series(directory: PathLike, png: Optional[PathLike] = None,
         # the lowest visible axes of each column gets the time label
         visible = [axes[r, c] for r in range(nrows) if axes[r, c].get_visible()]
         if visible:
-            visible[-1].set_xlabel("time")
+            visible[-1].set_xlabel("time [time]")
             visible[-1].xaxis.set_tick_params(labelbottom=True)
-    fig.suptitle(f"{out_dir.name or out_dir}: {len(t)} output steps")
+    fig.suptitle(f"scene {scene_name(out_dir)}: {len(t)} output steps")
     fig.tight_layout()
     png.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(png, dpi=120)
@@ -156,16 +191,17 @@ def plot_snapshot(h5: PathLike, png: Optional[PathLike] = None, axis: str = "y",
         coll.set_clim(0.0, vmax if vmax > 0 else 1.0)
         ax.add_collection(coll)
         cb = fig.colorbar(coll, ax=ax, shrink=0.85)
-        cb.set_label("speed |v|")
+        cb.set_label("speed |v| [length/time]")
         pad = float(rad.max())
         ax.set_xlim(pos[:, u].min() - pad, pos[:, u].max() + pad)
         ax.set_ylim(pos[:, v].min() - pad, pos[:, v].max() + pad)
     ax.set_aspect("equal")
-    ax.set_xlabel(names[u])
-    ax.set_ylabel(names[v])
+    ax.set_xlabel(f"{names[u]} [length]")
+    ax.set_ylabel(f"{names[v]} [length]")
     what = (f"slab |{axis} - mid| <= 2 mean radii, {sel.size} of {len(p)} particles" if slab
             else f"{len(p)} particles")
-    ax.set_title(f"step {snap.step}, t = {snap.time:.6g}: {what}", fontsize="medium")
+    name = snap.attrs.get("scene_name") or scene_name(Path(h5).parent)
+    ax.set_title(f"scene {name}, step {snap.step}, t = {snap.time:.6g}: {what}", fontsize="medium")
     fig.tight_layout()
     png.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(png, dpi=120)
