@@ -11,6 +11,14 @@ endif()
 # what the compiler chose to fuse (bitwise reproducibility across builds of one machine).
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG -march=x86-64-v2 -ffp-contract=off")
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# AddressSanitizer and UndefinedBehaviorSanitizer for everything built here (scripts/sanitize.sh,
+# docs/ECOSYSTEM.md): any undefined behaviour stops the program (no recovery).
+option(WETCD_SANITIZE "Build with -fsanitize=address,undefined (scripts/sanitize.sh)" OFF)
+set(WETCD_SANITIZE_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+if(WETCD_SANITIZE)
+  add_compile_options(${WETCD_SANITIZE_FLAGS})
+  add_link_options(${WETCD_SANITIZE_FLAGS})
+endif()
 
 # --- dependencies (Debian bookworm packages) ---------------------------------------------
 include(GNUInstallDirs)
@@ -38,6 +46,7 @@ file(GLOB_RECURSE WETCD_SOURCES CONFIGURE_DEPENDS src/*.cpp)
 list(FILTER WETCD_SOURCES EXCLUDE REGEX "src/app/main.cpp$")
 add_library(wetcd_lib STATIC ${WETCD_SOURCES})
 set_target_properties(wetcd_lib PROPERTIES OUTPUT_NAME wetcd EXPORT_NAME wetcd)
+target_compile_features(wetcd_lib PUBLIC cxx_std_20)  # the headers are C++20 (std::span)
 target_include_directories(wetcd_lib PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
                            $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # The version and the source tree (the default bridge table data/bridge_table.h5) are the
@@ -46,6 +55,9 @@ set(WETCD_BUILD_DEFINITIONS WETCD_VERSION="${PROJECT_VERSION}" WETCD_SOURCE_DIR=
 target_compile_definitions(wetcd_lib PRIVATE ${WETCD_BUILD_DEFINITIONS})
 target_link_libraries(wetcd_lib PUBLIC MPI::MPI_CXX PkgConfig::PETSC PkgConfig::HDF5MPI
                       PkgConfig::EIGEN3 yaml-cpp wetcd::metis CGAL::CGAL)
+if(WETCD_SANITIZE)
+  target_link_options(wetcd_lib INTERFACE ${WETCD_SANITIZE_FLAGS})  # what links a sanitized libwetcd.a
+endif()
 
 add_executable(wetcd src/app/main.cpp)
 target_compile_definitions(wetcd PRIVATE ${WETCD_BUILD_DEFINITIONS})

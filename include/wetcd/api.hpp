@@ -16,6 +16,7 @@
 // message names the key), wetcd::RuntimeFailure for a failure inside a step (a non-finite
 // value; the run cannot go on after it). Every call that takes or gives data across ranks is
 // collective: on several ranks, every rank makes it.
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -48,7 +49,7 @@ class Session {
   Session(const Session&) = delete;
   Session& operator=(const Session&) = delete;
 
-  const parallel::Communicator& world() const { return world_; }  // MPI_COMM_WORLD
+  const parallel::Communicator& world() const { return world_; }  // every process of the job
   int rank() const { return world_.rank(); }
   int size() const { return world_.size(); }
 
@@ -119,7 +120,7 @@ class Run {
   void append_row();
   std::unique_ptr<Simulation> sim_;
   Series series_;
-  double started_ = 0;  // MPI_Wtime at construction, for the wall_seconds column
+  std::chrono::steady_clock::time_point started_;  // construction, for the wall_seconds column
   bool failed_ = false;
 };
 

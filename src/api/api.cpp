@@ -1,8 +1,7 @@
 #include "wetcd/api.hpp"
 
-#include <mpi.h>
-
 #include <algorithm>
+#include <chrono>
 #include <fstream>
 #include <sstream>
 
@@ -58,7 +57,7 @@ Run::Run(const Session& session, const std::string& yaml_text, RunSettings setti
     throw InputError(settings.label + ": key 'protocol': the API runs scenes without a protocol (use wetcd run)");
   RunOptions options;
   options.progress = false;
-  started_ = MPI_Wtime();
+  started_ = std::chrono::steady_clock::now();
   sim_ = std::make_unique<Simulation>(std::move(s), options, session.world());
   series_.columns = sim_->series_columns();
   append_row();
@@ -79,7 +78,10 @@ Run::~Run() = default;
 Run::Run(Run&&) noexcept = default;
 Run& Run::operator=(Run&&) noexcept = default;
 
-void Run::append_row() { series_.rows.push_back(sim_->series_row(MPI_Wtime() - started_)); }
+void Run::append_row() {
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
+  series_.rows.push_back(sim_->series_row(seconds));
+}
 
 void Run::advance(std::uint64_t n) {
   if (failed_) throw RuntimeFailure("the run failed in an earlier step and cannot be advanced");

@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# Builds wetcd with AddressSanitizer and UndefinedBehaviorSanitizer (CMake option
+# WETCD_SANITIZE=ON) into build-asan/ and runs the unit tests under them: the GoogleTest cases
+# one by one on one rank (CTest label unit) and the collective ones on 2 and 3 ranks (label mpi).
+# With --scenes it also runs a few short scene tests against build-asan/wetcd.
+#
+#   bash scripts/sanitize.sh            # build + unit tests
+#   bash scripts/sanitize.sh --scenes   # and the short scene tests
+#   JOBS=1 bash scripts/sanitize.sh     # build and test on one core
+#
+# Any sanitizer report fails the test that made it. Leaks inside Open MPI, PETSc and HDF5
+# (allocations they keep until exit) are suppressed by scripts/lsan.supp; a leak in wetcd fails.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ROOT="$PWD"
+BUILD="${WETCD_ASAN_BUILD:-build-asan}"
+JOBS="${JOBS:-2}"
+SCENES=0
+for a in "$@"; do
+  case "$a" in
+    --scenes) SCENES=1 ;;
+    *) echo "sanitize.sh: unknown argument '$a'" >&2; exit 1 ;;
+  esac
+done
+
+if [[ ! -f "$BUILD/build.ninja" ]]; then
+  launcher=()
+  if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
+  cmake -S . -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DWETCD_SANITIZE=ON "${launcher[@]}"
+fi
+cmake --build "$BUILD" -j "$JOBS"
+
+export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=1}"
+export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
+export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$ROOT/scripts/lsan.supp:print_suppressions=0}"
+# Open MPI's shared-memory transport and ASan disagree about mappings; TCP and self suffice.
+export OMPI_MCA_btl="${OMPI_MCA_btl:-self,tcp}"
+
+ctest --test-dir "$BUILD" -L '^(unit|mpi)$' --output-on-failure -j "$JOBS" --timeout 900
+
+if [[ "$SCENES" == 1 ]]; then
+  bash scripts/setup_venv.sh
+  WETCD_EXE="$ROOT/$BUILD/wetcd" WETCD_SOURCE_DIR="$ROOT" .venv/bin/python -m pytest -q \
+    tests/scenes/test_bad_input.py tests/scenes/test_failures.py tests/scenes/test_non_finite.py \
+    tests/scenes/test_liquid_in_files.py
+fi
+echo "sanitize.sh: no sanitizer report"
