@@ -62,7 +62,8 @@ endif()
 add_executable(wetcd src/app/main.cpp)
 target_compile_definitions(wetcd PRIVATE ${WETCD_BUILD_DEFINITIONS})
 target_link_libraries(wetcd PRIVATE wetcd_lib)
-set_target_properties(wetcd PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR} EXPORT_NAME cli)
+set_target_properties(wetcd PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR} EXPORT_NAME cli
+                      INSTALL_RPATH_USE_LINK_PATH TRUE)  # the installed wetcd finds PETSc where it was linked
 
 # --- install: cmake --install build --prefix P (docs/ECOSYSTEM.md) ---------------------------
 # P/bin/wetcd, P/lib/libwetcd.a, P/include/wetcd/..., P/lib/cmake/wetcd/ (find_package(wetcd),
