@@ -61,5 +61,6 @@ endforeach()
 add_test(NAME outside_project
          COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
                  -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/outside_project -DCXX=${CMAKE_CXX_COMPILER}
-                 -DGENERATOR=${CMAKE_GENERATOR} -P ${PROJECT_SOURCE_DIR}/tests/outside_project/run.cmake)
+                 -DGENERATOR=${CMAKE_GENERATOR} -DMPIEXEC=${MPIEXEC_EXECUTABLE}
+                 -P ${PROJECT_SOURCE_DIR}/tests/outside_project/run.cmake)
 set_tests_properties(outside_project PROPERTIES LABELS install TIMEOUT 600)

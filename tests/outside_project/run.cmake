@@ -2,7 +2,8 @@
 # tree into a temporary prefix, builds tests/outside_project against it twice (find_package(wetcd)
 # with CMake, and `pkg-config --cflags --libs wetcd` with the compiler alone), and runs both
 # programs, which check their figures against the analytic free fall and exit 0.
-# cmake -DBUILD_DIR=... -DSOURCE_DIR=... -DWORK_DIR=... -DCXX=... [-DGENERATOR=...] -P run.cmake
+# cmake -DBUILD_DIR=... -DSOURCE_DIR=... -DWORK_DIR=... -DCXX=... [-DGENERATOR=...] [-DMPIEXEC=...]
+#       -P run.cmake   (MPIEXEC: also run the CMake build on 2 ranks)
 foreach(var BUILD_DIR SOURCE_DIR WORK_DIR CXX)
   if(NOT DEFINED ${var})
     message(FATAL_ERROR "run.cmake: -D${var}=... is required")
@@ -58,6 +59,16 @@ run_step("build the outside project" QUIET ${CMAKE_COMMAND} --build ${WORK_DIR}/
 run_step("run the outside project" ${WORK_DIR}/build/falling_grains)
 if(NOT step_output MATCHES "all figures ok")
   message(FATAL_ERROR "falling_grains did not report its figures")
+endif()
+# on two ranks: the API's calls are collective, the figures the same
+if(MPIEXEC)
+  run_step("run the outside project on 2 ranks" ${MPIEXEC} --oversubscribe --allow-run-as-root -n 2
+           ${WORK_DIR}/build/falling_grains)
+  string(REGEX MATCHALL "falling_grains: all figures ok" oks "${step_output}")
+  list(LENGTH oks n_ok)
+  if(NOT n_ok EQUAL 2)
+    message(FATAL_ERROR "falling_grains on 2 ranks: ${n_ok} of 2 ranks reported their figures")
+  endif()
 endif()
 
 # the same program through pkg-config
