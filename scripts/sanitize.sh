@@ -23,18 +23,23 @@ for a in "$@"; do
   esac
 done
 
+# The environment of every sanitized process, the build's too (gtest_discover_tests runs
+# unit_tests at build time). fast_unwind_on_malloc=0: full stacks through the system libraries
+# (built without frame pointers), so that scripts/lsan.supp can match them; Open MPI keeps its
+# components loaded (no dlclose), so their frames keep their names instead of <unknown module>.
+export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:fast_unwind_on_malloc=0:strict_string_checks=1:detect_stack_use_after_return=1}"
+export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
+export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$ROOT/scripts/lsan.supp:print_suppressions=0}"
+export OMPI_MCA_mca_base_component_disable_dlclose=1
+# Open MPI's shared-memory transport and ASan disagree about mappings; TCP and self suffice.
+export OMPI_MCA_btl="${OMPI_MCA_btl:-self,tcp}"
+
 if [[ ! -f "$BUILD/build.ninja" ]]; then
   launcher=()
   if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
   cmake -S . -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DWETCD_SANITIZE=ON "${launcher[@]}"
 fi
-cmake --build "$BUILD" -j "$JOBS"
-
-export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:abort_on_error=0:strict_string_checks=1:detect_stack_use_after_return=1}"
-export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
-export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$ROOT/scripts/lsan.supp:print_suppressions=0}"
-# Open MPI's shared-memory transport and ASan disagree about mappings; TCP and self suffice.
-export OMPI_MCA_btl="${OMPI_MCA_btl:-self,tcp}"
+cmake --build "$BUILD" -j "$JOBS" --target wetcd unit_tests  # (not the benchmarks)
 
 ctest --test-dir "$BUILD" -L '^(unit|mpi)$' --output-on-failure -j "$JOBS" --timeout 900
 
