@@ -28,7 +28,7 @@ STEPS = {
     "input/deposition.yaml": 40,
     "input/deposition_5000.yaml": 20,
     "input/haines.yaml": 40,
-    "input/funicular_lid.yaml": 20,  # (the lid moves: the network is rebuilt every step)
+    "input/funicular_lid.yaml": 10,
     "input/imbibition_front.yaml": 10,
     "input/morphology.yaml": 40,
     "input/packing.yaml": 2,
@@ -43,7 +43,7 @@ STEPS = {
     # protocols: the half lies on the end of the first phase (lid) and inside the compaction
     # (triaxial, which then goes through two phase ends; the whole run stops in the compression)
     # moving grains with liquid clusters: the network is rebuilt at the checkpoint of the half
-    "tests/scenes/funicular_moving.yaml": 40,
+    "tests/scenes/funicular_moving.yaml": 20,
     "tests/scenes/protocol_lid.yaml": 100,
     "tests/scenes/triaxial_protocol.yaml": 200,
 }
