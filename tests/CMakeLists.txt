@@ -45,6 +45,20 @@ set_tests_properties(scenes.test_restart_bitwise scenes.test_slurm scenes.test_p
 # scenes generate 2000 grains each (about 2.5 minutes for their four cases beside a full run).
 set_tests_properties(scenes.test_restart_bitwise PROPERTIES TIMEOUT 1800)
 
+# A fresh clone has no CTestCostData.txt, so `ctest -j` would start the tests in the order they
+# are declared and the longest ones (alphabetically late) last, with the two_rank_runs chain and
+# the serial test_mpi as a tail. COST (seconds, from the CI of 2026-12-20) starts them first;
+# test_mpi runs alone (RUN_SERIAL), so it goes before all others rather than wait for a free
+# machine in the middle of the run.
+foreach(timed test_mpi:100000 test_restart_bitwise:726 test_core_physics:682 test_pendular_mpi:355
+              test_slurm:352 test_pores:272 test_pendular:195 test_bad_input:68 test_triaxial:64
+              test_liquid_in_files:55)
+  string(REPLACE ":" ";" timed ${timed})
+  list(GET timed 0 name)
+  list(GET timed 1 seconds)
+  set_tests_properties(scenes.${name} PROPERTIES COST ${seconds})
+endforeach()
+
 # The unit tests of collective code under MPI, on 2 and 3 ranks (label mpi): the pore network built
 # across ranks against the one-rank build (DistributedNetwork) and the distributed pressure system.
 foreach(ranks 2 3)

@@ -1,9 +1,12 @@
 """A restart continues bit for bit, whatever the solver's tolerance and cap, for every shipped
 scene (input/*.yaml), the test-suite scenes (tests/scenes/*.yaml) and the pendular shear scene of
-the tests at kappa 0, finite and infinite: N steps in one run against N/2 steps, a restart from
-the checkpoint of step N/2 and N/2 more, on 1 and 2 ranks. Every dataset of the final
-checkpoint and every series column but the two that count from the start of each run
-(wall_seconds, migrated) must be identical.
+the tests at kappa 0, finite and infinite: N steps in one run, which writes a checkpoint at step
+N/2 on its way, against a restart from that checkpoint for the N/2 steps left, on 1 and 2 ranks.
+Every dataset of the final checkpoint and every series row after N/2, in every column but the two
+that count from the start of each run (wall_seconds, migrated), must be identical. (A restart
+into the folder of the run that wrote the checkpoint, with the series carried on, is tested by
+test_core_physics and test_pendular_mpi; restarting from the whole run's own checkpoint saves a
+third of the runs here, where CI time goes.)
 
 The shear cells stop their contact solve at its cap (100 sweeps, tolerance 1e-3) on most steps;
 they failed this test before the glued set of the rough walls was stored in the checkpoint (a
@@ -69,13 +72,13 @@ def all_datasets(path):
 
 def assert_restart_is_bitwise(wetcd_exe, ranks, scene, steps, tmp_path):
     half = steps // 2
-    # rows, checkpoints and no snapshots at the same steps in both runs (a run ends with a row)
-    quiet = ["--set", "output.snapshot_every=0", "--set", f"output.checkpoint_every={half}", "--set", f"output.every={half}"]
+    # no snapshots; a checkpoint at the half and at the end; rows between (a run ends with a row)
+    every = max(1, half // 2)
+    quiet = ["--set", "output.snapshot_every=0", "--set", f"output.checkpoint_every={half}", "--set", f"output.every={every}"]
     whole, split = tmp_path / "whole", tmp_path / "split"
     run_on_ranks(wetcd_exe, ranks, ["run", scene, "--output", whole, "--set", f"time.steps={steps}", *quiet])
-    run_on_ranks(wetcd_exe, ranks, ["run", scene, "--output", split, "--set", f"time.steps={half}", *quiet])
     run_on_ranks(wetcd_exe, ranks, ["run", scene, "--output", split, "--set", f"time.steps={steps}", *quiet,
-                              "--restart", split / f"checkpoint_{half:08d}.h5"])
+                              "--restart", whole / f"checkpoint_{half:08d}.h5"])
     a = all_datasets(whole / f"checkpoint_{steps:08d}.h5")
     b = all_datasets(split / f"checkpoint_{steps:08d}.h5")
     assert sorted(a) == sorted(b)
@@ -88,12 +91,16 @@ def assert_restart_is_bitwise(wetcd_exe, ranks, scene, steps, tmp_path):
     for key in ("step", "time", "dt", "ranks", "scene_hash"):
         assert a["attrs"][key] == b["attrs"][key], key
     sa, sb = read_series(whole), read_series(split)
-    assert len(sa["step"]) == len(sb["step"])
+    # the rows the restart computed (its first row, at the checkpoint's step, is its start)
+    after_a, after_b = sa["step"] > half, sb["step"] > half
+    assert after_a.sum() == after_b.sum() >= 1
+    assert sorted(sa) == sorted(sb)
     # wall_seconds and migrated count from the start of each run (docs/SCENES.md)
     for column in sa:
         if column not in ("wall_seconds", "migrated"):
             # (bytes: bit for bit, a NaN column such as pressure_source_body included)
-            assert sa[column].tobytes() == sb[column].tobytes(), f"{scene} on {ranks} ranks: series column {column}"
+            assert sa[column][after_a].tobytes() == sb[column][after_b].tobytes(), \
+                f"{scene} on {ranks} ranks: series column {column}"
     return sa
 
 
