@@ -115,10 +115,9 @@ double sample_void_volume(std::span<const Vec3> x, std::span<const double> radiu
   return region - solid;
 }
 
-std::vector<pores::WallPlane> FunicularMotion::wall_planes(const std::vector<Wall>& walls) {
-  std::vector<pores::WallPlane> out;
+void FunicularMotion::wall_planes(const std::vector<Wall>& walls, std::vector<pores::WallPlane>& out) {
+  out.clear();
   for (const Wall& w : walls) out.push_back({w.point, w.normal});
-  return out;
 }
 
 void FunicularMotion::follow(funicular::FunicularLiquid& liquid, const Particles& p, const std::vector<Wall>& walls,
@@ -127,7 +126,7 @@ void FunicularMotion::follow(funicular::FunicularLiquid& liquid, const Particles
   const std::span<const Vec3> x = positions.positions();
   void_volume = sample_void_volume(x, radius, domain, walls);
   // A wall that moved takes its feet along (the plane coordinate of each wall side).
-  planes = wall_planes(walls);
+  wall_planes(walls, planes);
   std::array<std::array<double, 2>, 3> wall_at{};
   for (const pores::WallPlane& w : planes)
     for (int a = 0; a < 3; ++a)
@@ -205,7 +204,8 @@ void FunicularModel::build(const SimulationState& state) {
   std::vector<Vec3> slot_position(x.size());
   for (std::size_t k = 0; k < x.size(); ++k) slot_position[k] = {x[k], y[k], z[k]};
   void_volume_ = sample_void_volume(slot_position, radius, state.domain, state.walls);
-  const std::vector<pores::WallPlane> planes = FunicularMotion::wall_planes(state.walls);
+  std::vector<pores::WallPlane> planes;
+  FunicularMotion::wall_planes(state.walls, planes);
   std::array<bool, 3> wall_axis{false, false, false};
   for (const Wall& w : state.walls)
     for (int a = 0; a < 3; ++a) wall_axis[a] = wall_axis[a] || std::abs(w.normal[a]) > 1e-12;

@@ -239,8 +239,9 @@ double FunicularLiquid::grain_forces(std::span<const Vec3> x, const Domain& d, s
     force[3 * slot] += f.x, force[3 * slot + 1] += f.y, force[3 * slot + 2] += f.z;
   };
   const pores::PoreNetwork& net = *net_;
-  std::vector<std::uint8_t> submerged(sites_.size(), 0);
-  std::vector<std::pair<std::int64_t, Vec3>> part;  // one cluster's forces on its grains (-1: a wall)
+  std::vector<std::uint8_t>& submerged = forces_submerged_;
+  submerged.assign(sites_.size(), 0);
+  std::vector<std::pair<std::int64_t, Vec3>>& part = forces_part_;  // one cluster's forces on its grains (-1: a wall)
   double net_sum = 0, magnitude_sum = 0;
   for (const Cluster& c : clusters_) {
     if (!c.alive) continue;

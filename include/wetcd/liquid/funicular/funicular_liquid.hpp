@@ -264,6 +264,9 @@ class FunicularLiquid {
   std::vector<std::uint32_t> slot_bridge_start_, slot_bridge_;  // bridges of each grain
   std::vector<double> rupture_volume_;  // smallest bridge spanning each site's gap (free bridges, d3)
   mutable std::vector<double> psi_volume_, psi_;  // filling angle cache: the volume it is for, the angle
+  // grain_forces' work arrays, kept so that a step allocates nothing once they have grown
+  mutable std::vector<std::uint8_t> forces_submerged_;
+  mutable std::vector<std::pair<std::int64_t, Vec3>> forces_part_;
   // Start of the stable branch under pressure control (the minimum of P(V) at the gap): the
   // smallest volume and lowest pressure of a bridge in a cluster.
   std::vector<double> stable_volume_, stable_pressure_;

@@ -37,7 +37,8 @@ struct FunicularMotion : GrainLiquidForces {
   // A wall that moved takes its feet along.
   void follow(funicular::FunicularLiquid& liquid, const Particles& p, const std::vector<Wall>& walls,
               const parallel::Communicator& comm, bool rebuild);
-  static std::vector<pores::WallPlane> wall_planes(const std::vector<Wall>& walls);
+  // The walls as planes of the triangulation, into `out` (reused: no allocation per step).
+  static void wall_planes(const std::vector<Wall>& walls, std::vector<pores::WallPlane>& out);
   // The forces at the positions followed; `followed` becomes the gathered positions first.
   void settle(const funicular::FunicularLiquid& liquid);
 };
