@@ -7,8 +7,13 @@ SHA-256 hashes recorded before the change (scripts/bitwise_reference.json).
     .venv/bin/python scripts/check_bitwise.py --record   # (re)write the reference
 
 The hashes hold for one binary on one kind of CPU (glibc picks its exp/log/pow by CPU
-features), so the reference names the CPU it was taken on; this is a developer's tool, not a
-CI test. Exit code 0 when every hash agrees, 1 otherwise.
+features) with one BLAS, so the reference names the CPU it was taken on; this is a developer's
+tool, not a CI test. The BLAS is Debian's alternative libblas.so.3: the reference BLAS (netlib)
+here. Installing a package that brings OpenBLAS (yade does) switches it, and the pressure
+solve's dot products then change input/imbibition_front.yaml's liquid state in the last bits
+(6 hashes; measured 2026-12-21); `update-alternatives --set libblas.so.3-x86_64-linux-gnu
+/usr/lib/x86_64-linux-gnu/blas/libblas.so.3` (and liblapack.so.3) switches it back. Exit code 0
+when every hash agrees, 1 otherwise.
 """
 import argparse
 import csv
