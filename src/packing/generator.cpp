@@ -218,6 +218,33 @@ Packing generate_packing(const scene::GenerateSpec& spec, const Domain& domain, 
       break;
     }
   }
+  // project() measures the pairs it solved; a step that moves grains far (a jammed packing whose
+  // solve stops at its cap) overlaps pairs that were apart (0.36 R at solid fraction 0.64 on 100
+  // grains, reported as 0). All pairs are measured before the packing is accepted, and the
+  // relaxation goes on while they overlap.
+  if (overlap <= tolerance) {
+    ContactDetection all_pairs(domain);
+    auto measure = [&] {
+      ContactSet none, found;
+      WallContactSet no_walls, found_walls;
+      all_pairs.detect(p, walls, 0.05 * rmin, none, no_walls, found, found_walls);
+      return all_pairs.max_overlap(p, walls, found, found_walls);
+    };
+    overlap = measure();
+    best = overlap;
+    stalled = 0;
+    while (overlap > tolerance && step < max_steps) {
+      project(step++);
+      ++out.relaxation_steps;
+      overlap = measure();
+      if (overlap < 0.99 * best) {
+        best = overlap;
+        stalled = 0;
+      } else if (++stalled > 2000) {
+        break;
+      }
+    }
+  }
   if (overlap > tolerance)
     throw InputError(where + "solid_fraction " + std::to_string(spec.solid_fraction) +
                      " not reached without overlap (overlaps stay at " + std::to_string(overlap / rmin) +

@@ -2,6 +2,9 @@
 
 #include <cmath>
 
+#include "wetcd/liquid/pendular/pendular_keys.hpp"
+#include "wetcd/parallel/communicator.hpp"
+
 namespace wetcd {
 
 using scene::Bound;
@@ -33,7 +36,7 @@ std::vector<scene::Parameter> funicular_parameters() {
        "Funicular model: the injection point (required for injection), inside the domain."},
       {"liquid.source.until_content", VT::Real, std::nullopt, "-", B::NonNegative, false,
        "Funicular model: the source stops once the liquid content Wc (liquid over the void, as liquid.content) "
-       "reaches this value (falls to it, for a negative rate)."},
+       "reaches this value (falls to it, for a negative rate). At most 1 (saturation)."},
   };
 }
 
@@ -43,6 +46,8 @@ void read_funicular_keys(const scene::LiquidKeys& keys, scene::LiquidSpec& L) {
   L.film_conductance = lq["film_conductance"].as<double>();
   L.bridge_gap = lq["bridge_gap"].as<double>();
   L.max_criteria_events = lq["max_criteria_events"].as<std::uint64_t>();
+  // the pendular block's keys, read before (MPI: see check_bridge_table_covers)
+  if (keys.active && parallel::Communicator::mpi_ready()) check_bridge_table_covers(keys, L);
   L.source = scene::LiquidSpec::Source::None;
   const YAML::Node src = lq["source"];
   if (!src) return;
@@ -61,6 +66,9 @@ void read_funicular_keys(const scene::LiquidKeys& keys, scene::LiquidSpec& L) {
     }
     L.source_until = bool(src["until_content"]);
     if (L.source_until) L.source_until_content = src["until_content"].as<double>();
+    if (L.source_until && L.source_until_content > 1)
+      keys.fail("liquid.source.until_content", "expected at most 1 (saturation: Wc = V_liquid / V_void), got " +
+                                                   std::to_string(L.source_until_content));
   }
 }
 

@@ -1,6 +1,11 @@
 #include "wetcd/liquid/pendular/pendular_keys.hpp"
 
 #include <filesystem>
+#include <numbers>
+
+#include "wetcd/core/errors.hpp"
+#include "wetcd/liquid/bridge_table.hpp"
+#include "wetcd/parallel/communicator.hpp"
 
 #include "wetcd/liquid/pendular/redistribution.hpp"
 
@@ -26,7 +31,7 @@ std::vector<scene::Parameter> pendular_parameters() {
       {"liquid.content", VT::Real, "0", "-", B::NonNegative, false,
        "Liquid content Wc = V_liquid / V_void of the uniform profile, put into the grains' films in proportion to "
        "their surface. V_void: the volume the grains span (their extent along bounded axes, the domain's along "
-       "periodic ones) minus the grain volume."},
+       "periodic ones) minus the grain volume. At most 1 (saturation)."},
       {"liquid.profile", VT::Choice, "uniform", "-", B::None, false,
        "Initial liquid: uniform (liquid.content) or gaussian in height (the film of a grain at height z is "
        "A exp(-(z - z0)^2 / sigma0^2), chapter Sec. 4.1).", {"uniform", "gaussian"}},
@@ -75,6 +80,11 @@ void read_pendular_keys(const scene::LiquidKeys& keys, scene::LiquidSpec& L) {
   YAML::Node lq = keys.liquid;
   using P = scene::LiquidSpec::Profile;
   L.content = lq["content"].as<double>();
+  // Wc is liquid over void: beyond 1 the liquid would not fit in the pores (the funicular model
+  // would hold it in saturated pores that no interface bounds, at pressure 0, without a word).
+  if (L.content > 1)
+    keys.fail("liquid.content", "expected at most 1 (Wc = V_liquid / V_void; 1 is saturation, more liquid than "
+                                "void has no meaning), got " + std::to_string(L.content));
   L.profile = lq["profile"].as<std::string>() == "gaussian" ? P::Gaussian : P::Uniform;
   L.gaussian_amplitude = lq["gaussian_amplitude"].as<double>();
   if (!lq["gaussian_center"]) lq["gaussian_center"] = keys.domain_mid_z;
@@ -99,6 +109,27 @@ void read_pendular_keys(const scene::LiquidKeys& keys, scene::LiquidSpec& L) {
   if (!(L.formation_fraction <= 1)) keys.fail("liquid.formation_fraction", "expected a value in (0, 1]");
   L.redistribution = lq["redistribution"].as<std::string>();
   L.kappa = lq["kappa"].as<double>();
+  if (keys.active && parallel::Communicator::mpi_ready()) check_bridge_table_covers(keys, L);
+}
+
+void check_bridge_table_covers(const scene::LiquidKeys& keys, const scene::LiquidSpec& L) {
+  liquid::BridgeTable::Axes axes;
+  try {
+    axes = liquid::BridgeTable::read(L.bridge_table).axes();
+  } catch (const InputError& e) {
+    keys.fail("liquid.bridge_table", e.what());
+    return;
+  }
+  const auto& th = axes.theta;
+  if (L.contact_angle < th.front() || L.contact_angle > th.back() + 1e-12)
+    keys.fail("liquid.contact_angle",
+              "the bridge table " + L.bridge_table + " covers " + std::to_string(th.front() * 180 / std::numbers::pi) +
+                  " to " + std::to_string(th.back() * 180 / std::numbers::pi) + " degrees, got " +
+                  std::to_string(L.contact_angle * 180 / std::numbers::pi) +
+                  " (the Laplace pressures come from it; `wetcd bridge-table --thetas` writes a wider one)");
+  if (L.max_bridge_volume > axes.volume.back())
+    keys.fail("liquid.max_bridge_volume", "the bridge table " + L.bridge_table + " ends at V/R^3 = " +
+                                              std::to_string(axes.volume.back()));
 }
 
 std::string pendular_reference() {

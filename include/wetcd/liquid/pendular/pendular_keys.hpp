@@ -13,5 +13,9 @@ namespace wetcd {
 std::vector<scene::Parameter> pendular_parameters();
 void read_pendular_keys(const scene::LiquidKeys& keys, scene::LiquidSpec& spec);
 std::string pendular_reference();
+// The bridge table (liquid.bridge_table) must cover liquid.contact_angle and liquid.max_bridge_volume:
+// checked when the scene is read, so that `wetcd check` refuses what a run would. Reads the table
+// (HDF5: only where MPI is up; `wetcd check` starts it for these scenes).
+void check_bridge_table_covers(const scene::LiquidKeys& keys, const scene::LiquidSpec& spec);
 
 }  // namespace wetcd
