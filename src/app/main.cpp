@@ -15,6 +15,7 @@
 #include "wetcd/core/errors.hpp"
 #include "wetcd/liquid/pressure/pressure_model.hpp"
 #include "wetcd/parallel/communicator.hpp"
+#include "wetcd/parallel/mpi_scope.hpp"
 #include "wetcd/scene/parameter_table.hpp"
 
 namespace {
@@ -72,20 +73,6 @@ CommandLine parse(int argc, char** argv) {
   return cl;
 }
 
-// `wetcd check` runs without PETSc (fast), but the check of a pendular or funicular scene's
-// bridge table reads HDF5, which needs MPI: initialised for that alone, finalised however it ends.
-struct MpiForCheck {
-  MpiForCheck() {
-    if (!wetcd::parallel::Communicator::mpi_ready()) MPI_Init(nullptr, nullptr), mine = true;
-  }
-  ~MpiForCheck() {
-    if (mine) MPI_Finalize();
-  }
-  MpiForCheck(const MpiForCheck&) = delete;
-  MpiForCheck& operator=(const MpiForCheck&) = delete;
-  bool mine = false;
-};
-
 int permeability(const wetcd::Simulation& sim, const std::string& out,
                  const wetcd::parallel::Communicator& world) {
   // permeability() is called for pressure scenes only
@@ -129,7 +116,9 @@ int main(int argc, char** argv) {
     if (cl.command == "check") {
       auto scene = wetcd::scene::load_scene(cl.scene, cl.overrides);
       if (scene.liquid_model == "pendular" || scene.liquid_model == "funicular") {
-        const MpiForCheck mpi;  // read again, now with the bridge table's range checked
+        // `wetcd check` runs without PETSc (fast), but the bridge table of a pendular or funicular
+        // scene is read with HDF5, which needs MPI
+        const wetcd::parallel::MpiScope mpi;  // read again, now with the bridge table's range checked
         scene = wetcd::scene::load_scene(cl.scene, cl.overrides);
       }
       std::cout << wetcd::scene::emit_resolved(scene);
