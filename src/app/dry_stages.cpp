@@ -89,15 +89,15 @@ void PredictFreeVelocities::run(SimulationState& s) {
     if (w.advance) w.advance(w, s.dt);
 }
 
-void ContactSolve::reduce_walls(std::vector<double>& vn, double* sums) {
+void ContactSolve::reduce_walls(std::vector<double>& vn, double* sums, std::size_t count) {
   // A wall is one body shared by every rank: its changes are averaged like a grain's copies.
-  // The residual sums travel in the same reduction.
-  reduction_.assign(2, 0.0);
-  if (sums) reduction_[0] = sums[0], reduction_[1] = sums[1];
+  // The residual sums (and an accelerated method's sums) travel in the same reduction.
+  reduction_.assign(count, 0.0);
+  if (sums) std::copy(sums, sums + count, reduction_.begin());
   for (std::size_t k = 0; k < vn.size(); ++k) reduction_.push_back(vn[k] - wall_vn_start_[k]);
   ctx_->comm.sum(reduction_);
-  if (sums) sums[0] = reduction_[0], sums[1] = reduction_[1];
-  for (std::size_t k = 0; k < vn.size(); ++k) vn[k] = wall_vn_start_[k] + reduction_[2 + k] / wall_copies_[k];
+  if (sums) std::copy(reduction_.begin(), reduction_.begin() + count, sums);
+  for (std::size_t k = 0; k < vn.size(); ++k) vn[k] = wall_vn_start_[k] + reduction_[count + k] / wall_copies_[k];
 }
 
 void ContactSolve::find_glued(const SimulationState& s) {
@@ -165,11 +165,13 @@ void ContactSolve::run(SimulationState& s) {
     wall_vn_start_.clear();
     for (const Wall& w : s.walls) wall_vn_start_.push_back(dot(w.velocity, w.normal));
   }
-  solver_.begin(p, s.walls, s.contacts, s.wall_contacts);
+  solver_.begin(p, s.walls, s.contacts, s.wall_contacts, prm_);
+  // apgd's first step from the bound of all ranks (one reduction per step)
+  if (across_ranks && prm_.method == SolverMethod::Apgd) solver_.set_initial_bound(comm.max(solver_.initial_bound()));
   push_glued_walls(s, solver_.wall_normal_velocity());  // the warm start's share
   if (across_ranks) {
     ghosts.reduce_and_refresh(p);
-    reduce_walls(solver_.wall_normal_velocity(), nullptr);
+    reduce_walls(solver_.wall_normal_velocity(), nullptr, 2);
   }
   move_glued(s, solver_.wall_normal_velocity());
   const std::uint64_t local = s.contacts.size() + s.wall_contacts.size();
@@ -181,12 +183,17 @@ void ContactSolve::run(SimulationState& s) {
       wall_vn_start_ = solver_.wall_normal_velocity();
     }
     const SweepSums local_sums = solver_.sweep(p, s.walls, s.contacts, s.wall_contacts, prm_, s.step, it);
-    double sums[2] = {local_sums.change, local_sums.total};
+    double sums[SweepSums::kCount];
+    local_sums.to(sums);
     push_glued_walls(s, solver_.wall_normal_velocity());
     if (across_ranks) {
       ghosts.reduce_and_refresh(p);
-      reduce_walls(solver_.wall_normal_velocity(), sums);
+      // plain NLGS reduces its two sums only (as before the accelerated methods)
+      reduce_walls(solver_.wall_normal_velocity(), sums, prm_.method == SolverMethod::Nlgs ? 2 : SweepSums::kCount);
     }
+    SweepSums global;
+    global.from(sums);
+    solver_.accelerate(global, prm_);
     move_glued(s, solver_.wall_normal_velocity());
     report.iterations = it;
     report.contact_updates += local;
@@ -272,6 +279,11 @@ void add_dry_stages(Pipeline& pipeline, const scene::Scene& scene, const Simulat
                                                                                     : StopCriterion::ImpulseChange;
   prm.violation_tolerance = scene.solver.violation_tolerance;
   prm.check_every = scene.solver.check_every;
+  prm.method = scene.solver.method == "nncg"   ? SolverMethod::Nncg
+               : scene.solver.method == "apgd" ? SolverMethod::Apgd
+                                               : SolverMethod::Nlgs;
+  prm.relaxation = scene.solver.relaxation;
+  prm.warm_start = scene.solver.warm_start;
   pipeline.add(std::make_unique<ContactSolve>(ctx, prm));
   pipeline.add(std::make_unique<IntegratePositions>(ctx, state.domain));
 }

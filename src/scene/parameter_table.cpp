@@ -101,6 +101,17 @@ std::vector<Parameter> build_table() {
        "Criterion violation: sweeps between checks of the constraint violation (each costs about as much as a sweep "
        "and, on several ranks, one reduction); the last sweep is always checked."},
       {"solver.max_iterations", VT::Integer, "1000", "-", B::AtLeastOne, false, "Hard cap on NLGS sweeps per step."},
+      {"solver.method", VT::Choice, "nlgs", "-", B::None, false,
+       "Iteration of the contact solve (the same local solve, cone and bounds in all; docs/PERFORMANCE.md, "
+       "Solver methods): nlgs (non-linear Gauss-Seidel, block-random order), nncg (nonsmooth nonlinear conjugate "
+       "gradient: NLGS sweeps with a Fletcher-Reeves step on the impulse change, restarted where beta > 1) or apgd "
+       "(Nesterov-accelerated projected Jacobi gradient with a secant step and gradient restart)."
+       , {"nlgs", "nncg", "apgd"}},
+      {"solver.relaxation", VT::Real, "1", "-", B::OpenZeroTwo, false,
+       "Over-relaxation of the NLGS and NNCG sweeps: each contact's local-solve increment times this, projected "
+       "back onto its bounds (1: plain NLGS)."},
+      {"solver.warm_start", VT::Boolean, "true", "-", B::None, false,
+       "Start each step's solve from the last step's impulses of the contacts that persist (false: from zero)."},
       {"solver.seed", VT::Integer, "12345", "-", B::None, false, "Seed of the block-random sweep order."},
       {"solver.block_size", VT::Integer, "128", "-", B::AtLeastOne, false,
        "Contacts per block of the randomised sweep order (blocks are shuffled, contacts within a block keep "
@@ -183,6 +194,7 @@ std::string describe(Bound b) {
     case B::NonNegative: return ">= 0";
     case B::NonNegativeOrInfinite: return ">= 0 or .inf";
     case B::UnitInterval: return "in (0, 1)";
+    case B::OpenZeroTwo: return "in (0, 2)";
     case B::AtLeastOne: return ">= 1";
   }
   return "";

@@ -67,6 +67,7 @@ void check_bound(const Context& ctx, const std::string& key, const Parameter& p,
     case Bound::NonNegative: ok = v >= 0; break;
     case Bound::NonNegativeOrInfinite: ok = v >= 0; break;
     case Bound::UnitInterval: ok = v > 0 && v < 1; break;
+    case Bound::OpenZeroTwo: ok = v > 0 && v < 2; break;
     case Bound::AtLeastOne: ok = v >= 1; break;
   }
   if (!ok) ctx.fail(key, "expected a " + describe(p.type) + " " + describe(p.bound) + ", got " + show(n));
@@ -609,6 +610,9 @@ Scene build(const Context& ctx, YAML::Node root, const std::string& scene_dir) {
                                                                        : SolverSpec::Criterion::ImpulseChange;
   s.solver.violation_tolerance = sv["violation_tolerance"].as<double>();
   s.solver.check_every = sv["check_every"].as<std::uint64_t>();
+  s.solver.method = sv["method"].as<std::string>();
+  s.solver.relaxation = sv["relaxation"].as<double>();
+  s.solver.warm_start = sv["warm_start"].as<bool>();
 
   auto t = root["time"];
   s.dt = t["dt"].as<double>();

@@ -62,7 +62,7 @@ class ContactSolve : public Stage {
   void run(SimulationState& s) override;
 
  private:
-  void reduce_walls(std::vector<double>& vn, double* sums);
+  void reduce_walls(std::vector<double>& vn, double* sums, std::size_t count);
   // Grains glued to a stress-controlled wall move with it: the impulse changes of their
   // contacts go to the wall's normal velocity after each sweep (Jacobi between the wall and its
   // glued grains, like the ranks), and the grains take the wall's velocity.

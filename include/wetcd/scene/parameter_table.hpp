@@ -20,7 +20,7 @@ enum class ValueType {
   Path,       // a file path, relative to the scene file
 };
 
-enum class Bound { None, Positive, NonNegative, NonNegativeOrInfinite, UnitInterval, AtLeastOne };
+enum class Bound { None, Positive, NonNegative, NonNegativeOrInfinite, UnitInterval, AtLeastOne, OpenZeroTwo };
 
 struct Parameter {
   std::string path;                   // dotted; "walls[]." marks the items of the walls list

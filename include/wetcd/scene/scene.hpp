@@ -53,6 +53,9 @@ struct SolverSpec {
   Criterion criterion = Criterion::ImpulseChange;
   double violation_tolerance = 0;  // length per step over the grain radius
   std::uint64_t check_every = 0;
+  std::string method = "nlgs";  // nlgs | nncg | apgd
+  double relaxation = 1;
+  bool warm_start = true;
 };
 
 struct OutputSpec {
