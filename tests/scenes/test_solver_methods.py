@@ -5,10 +5,12 @@ with 1 rank.
 The agreement test is a simple cubic lattice of 6 x 6 x 6 grains (R = 0.5, density 1) at rest
 on a floor in a box periodic along x and y, just touching: every step's solution holds every grain
 at rest and the floor carries the weight, N m g = 216 (4/3 pi 0.125) = 113.097. Each solve runs to
-a constraint violation of 1e-9 (a length per step over R, i.e. a velocity error of at most
-1e-9 R / dt = 5e-8); the floor force is compared with the weight to 1e-6 relative and the grains'
-speeds with 1e-6 (the violation bounds each contact's velocity error, and six contacts stack up to
-the top grain), on 1 and on 2 ranks, and the two rank counts with each other to the same bounds.
+a constraint violation of 1e-11 (a length per step over R: a contact's velocity error of at most
+1e-11 R / dt = 5e-10; up to six contacts stack below a grain, so its velocity is off by at most
+about 3e-9). The floor impulse misses the weight's by the grains' momentum, sum m dv, so by at
+most dv_max / (g dt) = 3e-5 relative; the floor force is compared with the weight to 1e-6 relative
+(that bound is far from reached: the errors do not all add up) and the grains' speeds with 1e-7,
+on 1 and on 2 ranks, and the two rank counts with each other to the same bounds.
 """
 import math
 import shutil
@@ -63,7 +65,7 @@ particles:
 walls:
   - {{name: floor, point: [0, 0, 0], normal: [0, 0, 1]}}
 contact: {{friction: 0.3}}
-solver: {{method: {method}, criterion: violation, violation_tolerance: 1e-9, check_every: 1, max_iterations: 5000}}
+solver: {{method: {method}, criterion: violation, violation_tolerance: 1e-11, check_every: 1, max_iterations: 20000}}
 time: {{dt: 0.01, steps: 3}}
 output: {{every: 1}}
 """
@@ -103,10 +105,10 @@ def test_two_ranks_bitwise_and_agree_with_one(method, wetcd_exe, tmp_path):
         s = runs[name]
         floor = np.asarray(s["wall.floor.force"][1:])
         assert np.all(np.abs(floor / WEIGHT - 1) < 1e-6), (name, floor)
-        assert np.all(np.asarray(s["constraint_violation"][1:]) <= 1e-9), name
+        assert np.all(np.asarray(s["constraint_violation"][1:]) <= 1e-11), name
         snap = read_snapshot(tmp_path / name / "snap_00000003.h5")
         order = np.argsort(snap.particles.id)
         snaps[name] = snap.particles.velocity[order]
-        assert np.abs(snaps[name]).max() < 1e-6, name
-    assert np.abs(snaps["one"] - snaps["a"]).max() < 1e-6
+        assert np.abs(snaps[name]).max() < 1e-7, name
+    assert np.abs(snaps["one"] - snaps["a"]).max() < 1e-7
     assert abs(runs["one"]["wall.floor.force"][-1] - runs["a"]["wall.floor.force"][-1]) < 1e-6 * WEIGHT
