@@ -4,7 +4,8 @@ method (solver.method, solver.relaxation, solver.warm_start) at several violatio
 
 Each run is the wetcd binary on a scene with --set overrides: criterion violation, check_every 1
 (so that the sweep counts are exact; the checks, about one sweep's cost each, are in the times),
-output.every 1 (a series row per step: its `iterations` and `constraint_violation`). Per run:
+output.every 1 (a series row per step: its `iterations`, `constraint_violation` and
+`capped_steps`, which counts the capped steps since the previous row, so its sum over the rows). Per run:
 mean and max sweeps per step, steps that hit max_iterations, contact-solve seconds per step
 (profile.json), and the mean and max violation reached.
 
@@ -44,18 +45,21 @@ VARIANTS = {
 }
 
 
-def run(exe: Path, scene: Path, steps: int, tol: str, variant: list[str], out: Path, cap: int) -> dict:
+def run(exe: Path, scene: Path, steps: int, tol: str, variant: list[str], out: Path, cap: int,
+        reuse: bool = False) -> dict:
     sets = [f"time.steps={steps}", "solver.criterion=violation", f"solver.violation_tolerance={tol}",
             "solver.check_every=1", f"solver.max_iterations={cap}", "output.every=1",
             "output.snapshot_every=0", *variant]
     cmd = [str(exe), "run", str(scene), "--output", str(out)]
     for s in sets:
         cmd += ["--set", s]
-    t0 = time.perf_counter()
-    proc = subprocess.run(cmd, capture_output=True, text=True)
-    wall = time.perf_counter() - t0
-    if proc.returncode != 0:
-        raise SystemExit(f"{' '.join(cmd)} failed:\n{proc.stderr[-2000:]}")
+    wall = float("nan")
+    if not (reuse and (out / "profile.json").exists()):
+        t0 = time.perf_counter()
+        proc = subprocess.run(cmd, capture_output=True, text=True)
+        wall = time.perf_counter() - t0
+        if proc.returncode != 0:
+            raise SystemExit(f"{' '.join(cmd)} failed:\n{proc.stderr[-2000:]}")
     s = read_series(out)
     rows = s["step"] > 0
     sweeps, viol = s["iterations"][rows], s["constraint_violation"][rows]
@@ -63,7 +67,7 @@ def run(exe: Path, scene: Path, steps: int, tol: str, variant: list[str], out: P
     stages = prof.get("stages", prof)
     solve = stages["contact_solve"]
     solve_s = solve["seconds"] if isinstance(solve, dict) else float(solve)
-    return {"sweeps_mean": sweeps.mean(), "sweeps_max": int(sweeps.max()), "capped": int(s["capped_steps"][-1]),
+    return {"sweeps_mean": sweeps.mean(), "sweeps_max": int(sweeps.max()), "capped": int(s["capped_steps"][rows].sum()),
             "solve_ms_per_step": 1e3 * solve_s / rows.sum(), "violation_mean": viol.mean(),
             "violation_max": viol.max(), "wall_s": wall, "command": " ".join(cmd[1:])}
 
@@ -78,6 +82,7 @@ def main() -> None:
     ap.add_argument("--max-iterations", type=int, default=1000)
     ap.add_argument("--workdir", type=Path, default=Path("/tmp/wetcd_methods"))
     ap.add_argument("--csv", type=Path, default=ROOT / "bench/results/solver_methods.csv")
+    ap.add_argument("--reuse", action="store_true", help="summarise runs already in --workdir (no rerun)")
     a = ap.parse_args()
     results = []
     for scene in a.scenes:
@@ -86,7 +91,7 @@ def main() -> None:
         for tol in a.tolerances:
             for v in a.variants:
                 out = a.workdir / f"{scene}_{v}_{tol}"
-                r = run(a.exe, path, steps, tol, VARIANTS[v], out, a.max_iterations)
+                r = run(a.exe, path, steps, tol, VARIANTS[v], out, a.max_iterations, a.reuse)
                 r.update(scene=scene, steps=steps, tolerance=tol, variant=v)
                 results.append(r)
                 print(f"{scene} {tol} {v}: {r['sweeps_mean']:.1f} sweeps/step (max {r['sweeps_max']}, capped "
