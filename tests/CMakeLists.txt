@@ -40,7 +40,7 @@ set_tests_properties(scenes.test_pores PROPERTIES TIMEOUT 1800)
 # Open MPI to yield instead (mpi_yield_when_idle) made test_pendular_mpi take 900 s instead of
 # 275 s. So they take turns, beside the one-rank tests.
 set_tests_properties(scenes.test_restart_bitwise scenes.test_slurm scenes.test_pendular_mpi scenes.test_triaxial
-                     PROPERTIES RESOURCE_LOCK two_rank_runs)
+                     scenes.test_solver_methods PROPERTIES RESOURCE_LOCK two_rank_runs)
 # Every shipped scene restarted half way on 1 and 2 ranks: the funicular morphology and Haines
 # scenes generate 2000 grains each (about 2.5 minutes for their four cases beside a full run).
 set_tests_properties(scenes.test_restart_bitwise PROPERTIES TIMEOUT 1800)
