@@ -354,7 +354,6 @@ struct ApgdPass {
   void contact(const double u[3], const double n[3], const double y[3], double gap_velocity, double inv_an,
                double inv_at, double mu, double cohesion, std::size_t slot, Sums& s) const {
     const double un = u[0] * n[0] + u[1] * n[1] + u[2] * n[2];
-    const double yn = y[0] * n[0] + y[1] * n[1] + y[2] * n[2];
     double g[3], z[3];
     for (int a = 0; a < 3; ++a) g[a] = u[a] + gap_velocity * n[a];  // W y + b
     const double gn = un + gap_velocity;
@@ -381,7 +380,6 @@ struct ApgdPass {
       yn_next[a] = r[a] + beta * (r[a] - rk[a]);
       rk[a] = r[a];
     }
-    (void)yn;
     project(yn_next, n, mu, cohesion, out + 3 * slot);
   }
 };
