@@ -49,7 +49,9 @@ def cpu_model():
 
 # Left out of the series hash: wall_seconds (a clock), and the columns added on 2026-12-20 (issue 16:
 # the stopping criterion), so that the reference recorded before them still checks every older column.
-UNHASHED_COLUMNS = {"wall_seconds", "constraint_violation", "capped_steps"}
+# Likewise the dt bound's columns (issue 16: presets), step_displacement and displacement_exceeded.
+UNHASHED_COLUMNS = {"wall_seconds", "constraint_violation", "capped_steps", "step_displacement",
+                    "displacement_exceeded"}
 
 
 def series_hash(path):

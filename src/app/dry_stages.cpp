@@ -92,12 +92,17 @@ void PredictFreeVelocities::run(SimulationState& s) {
 void ContactSolve::reduce_walls(std::vector<double>& vn, double* sums) {
   // A wall is one body shared by every rank: its changes are averaged like a grain's copies.
   // The residual sums travel in the same reduction.
+  // Only the stress walls change during the sweeps (a prescribed wall's vn is fixed), so only
+  // they travel.
   reduction_.assign(2, 0.0);
   if (sums) reduction_[0] = sums[0], reduction_[1] = sums[1];
-  for (std::size_t k = 0; k < vn.size(); ++k) reduction_.push_back(vn[k] - wall_vn_start_[k]);
+  for (const std::uint32_t k : free_walls_) reduction_.push_back(vn[k] - wall_vn_start_[k]);
   ctx_->comm.sum(reduction_);
   if (sums) sums[0] = reduction_[0], sums[1] = reduction_[1];
-  for (std::size_t k = 0; k < vn.size(); ++k) vn[k] = wall_vn_start_[k] + reduction_[2 + k] / wall_copies_[k];
+  for (std::size_t m = 0; m < free_walls_.size(); ++m) {
+    const std::uint32_t k = free_walls_[m];
+    vn[k] = wall_vn_start_[k] + reduction_[2 + m] / wall_copies_[k];
+  }
 }
 
 void ContactSolve::find_glued(const SimulationState& s) {
@@ -148,6 +153,9 @@ void ContactSolve::run(SimulationState& s) {
   NlgsReport report;
   std::vector<double> true_wall_mass;
   find_glued(s);
+  free_walls_.clear();
+  for (std::size_t k = 0; k < s.walls.size(); ++k)
+    if (s.walls[k].control == Wall::Control::Stress) free_walls_.push_back(std::uint32_t(k));
   if (across_ranks) {
     // mass splitting of grains and walls whose contacts lie on several ranks
     ghosts.split_masses(p, s.contacts, s.wall_contacts);
@@ -247,6 +255,14 @@ void IntegratePositions::run(SimulationState& s) {
     p.z[k] = s.domain.wrap(2, p.z[k] + dt * p.vz[k]);
   }
   for (Wall& w : s.walls) w.point = w.point + dt * w.velocity;
+  // How far the step moved a grain, in its radius (the dt bound, time.max_step_displacement):
+  // the largest (|v| / R)^2 over the owned grains, one root and one maximum over the ranks.
+  double moved2 = 0;
+  for (std::size_t k = 0; k < p.owned; ++k) {
+    const double v2 = p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k] + p.vz[k] * p.vz[k];
+    moved2 = std::max(moved2, v2 / (p.radius[k] * p.radius[k]));
+  }
+  s.step_displacement = ctx_->comm.max(dt * std::sqrt(moved2));
   s.max_overlap = detection_.max_overlap(p, s.walls, s.contacts, s.wall_contacts);
 }
 

@@ -157,7 +157,8 @@ void restore_dry_state(const scene::Scene& scene, const std::string& f, const io
                             r.wall_initial_position[3 * k + 2]};
   }
   state.step = r.step;
-  state.capped_steps = r.capped_steps;  // since the series' last row before the checkpoint
+  state.capped_steps = r.capped_steps;
+  state.displacement_exceeded = r.displacement_exceeded;  // since the series' last row before the checkpoint
   // Time goes on from the checkpoint's: with the same step as the checkpoint's time step began
   // (so that a restart continues bitwise), from the checkpoint's step with another.
   if (r.dt == state.dt) {

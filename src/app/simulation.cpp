@@ -157,6 +157,8 @@ void Simulation::step() {
   const std::uint64_t next = state_.step + 1;
   state_.measure_violation = next % scene_.output.every == 0 || next >= scene_.steps || phase_ >= 0;
   pipeline_.run(state_, [this](const SimulationState& s, const std::string& stage) { guard_->check(s, stage); });
+  // Reported, never clamped: the step stands as computed.
+  if (state_.step_displacement > scene_.max_step_displacement) ++state_.displacement_exceeded;
   ++state_.step;
 }
 
@@ -221,11 +223,17 @@ void Simulation::write_profile() const {
   const std::uint64_t bytes = comm.sum(ctx_->ghosts.bytes_sent());
   const std::uint64_t messages = comm.sum(ctx_->ghosts.messages_sent());
   const std::uint64_t migrated = comm.sum(ctx_->ghosts.migrated());
+  // The stress walls are unknowns of the contact solve (one more body each in its sweeps and
+  // reductions); prescribed walls are not, and a scene without a contact solve has none.
+  std::uint64_t wall_unknowns = 0;
+  if (pipeline_.has("contact_solve"))
+    for (const Wall& w : state_.walls) wall_unknowns += w.control == Wall::Control::Stress;
   if (rank_ != 0) return;
   io::write_profile_json((fs::path(options_.output_dir) / "profile.json").string(), ranks_,
                          state_.step - first_step_, updates, pipeline_.timings(),
                          {{"bytes_sent", bytes}, {"messages_sent", messages}, {"migrated", migrated},
-                          {"partitions", ctx_->decomposition.partitions()}});
+                          {"partitions", ctx_->decomposition.partitions()},
+                          {"wall_unknowns", wall_unknowns}});
 }
 
 // The progress line warns when at least this fraction of the steps since the previous row (and
@@ -244,7 +252,7 @@ void Simulation::progress_line(const std::vector<double>& row, double wall_secon
     std::snprintf(inertial + std::strlen(inertial), sizeof inertial - std::strlen(inertial), " phase=%lld",
                   static_cast<long long>(phase_));
   // At the end of the line: a warning when many steps since the previous row were capped.
-  char warning[192] = "";
+  char warning[448] = "";
   const std::uint64_t capped = state_.capped_steps;
   if (capped > 0 && double(capped) >= kCappedWarningFraction * double(steps))
     std::snprintf(warning, sizeof warning,
@@ -252,6 +260,14 @@ void Simulation::progress_line(const std::vector<double>& row, double wall_secon
                   " without meeting criterion %s",
                   capped, steps, scene_.solver.max_iterations,
                   scene_.solver.criterion == scene::SolverSpec::Criterion::Violation ? "violation" : "impulse_change");
+  // Any step over the dt bound is worth a warning: it says the step is too large for the grains' speed.
+  if (state_.displacement_exceeded > 0) {
+    const std::size_t used = std::strlen(warning);
+    std::snprintf(warning + used, sizeof warning - used,
+                  " WARNING: %" PRIu64 " of %" PRIu64 " steps moved a grain more than time.max_step_displacement=%g "
+                  "of its radius (last row's step: %.3g); reduce time.dt",
+                  state_.displacement_exceeded, steps, scene_.max_step_displacement, state_.step_displacement);
+  }
   // row[7], row[8]: contacts, wall_contacts (dry_series_columns)
   std::printf("step %" PRIu64 "/%" PRIu64 " (%5.1f%%) t=%.6g iterations=%" PRIu64
               " residual=%.2e violation=%.2e contacts=%.0f%s ETA %.0f s%s\n",
@@ -302,7 +318,7 @@ std::unique_ptr<io::SeriesWriter> Simulation::begin_output() {
     }
   }
   const std::vector<double> first_row = series_row(0.0);
-  if (!continue_series) state_.capped_steps = 0;  // a series' first row is a row: the count starts there
+  if (!continue_series) state_.capped_steps = state_.displacement_exceeded = 0;  // a series' first row is a row: the counts start there
   if (rank_ == 0) {
     if (!continue_series) series->append(first_row);
     const std::string path = (fs::path(dir) / "scene.resolved.yaml").string();
@@ -324,7 +340,7 @@ void Simulation::write_due_output(io::SeriesWriter* series, bool phase_end) {
     const std::vector<double> row = series_row(t);
     if (rank_ == 0) series->append(row);
     progress_line(row, t, s - last_row_step_);
-    state_.capped_steps = 0;  // capped_steps counts from row to row
+    state_.capped_steps = state_.displacement_exceeded = 0;  // the counts go from row to row
     last_row_step_ = s;
   }
   if ((out.snapshot_every && s % out.snapshot_every == 0) || last) write_snapshot();

@@ -24,6 +24,12 @@ std::vector<std::string> model_names() {
 std::vector<Parameter> build_table() {
   return {
       {"name", VT::Text, std::nullopt, "-", B::None, true, "Name of the scene; default output directory is out/NAME."},
+      {"accuracy", VT::Choice, "balanced", "-", B::None, false,
+       "Accuracy preset: the values of the keys it governs that the scene does not set (section Accuracy "
+       "presets below): fast (loose solver, closed-form bridges), balanced (every key's default) or reference "
+       "(tight, stall-proof solver, tabulated bridges). A key the scene sets always wins. `wetcd check` and "
+       "scene.resolved.yaml say what each governed key resolved to and why.",
+       accuracy_names()},
       {"domain.min", VT::Vector3, std::nullopt, "length", B::None, true, "Lower corner of the simulation box."},
       {"domain.max", VT::Vector3, std::nullopt, "length", B::None, true, "Upper corner of the simulation box."},
       {"domain.periodic", VT::AxisList, "[]", "-", B::None, false,
@@ -109,6 +115,10 @@ std::vector<Parameter> build_table() {
       {"time.steps", VT::Integer, std::nullopt, "-", B::AtLeastOne, false,
        "Number of steps from step 0 (one of steps, end)."},
       {"time.end", VT::Real, std::nullopt, "time", B::Positive, false, "End time; steps = round(end / dt)."},
+      {"time.max_step_displacement", VT::Real, "0.25", "R", B::Positive, false,
+       "Largest distance a grain may move in one step, in units of its radius (|v| dt / R), before the step is "
+       "reported: series columns step_displacement and displacement_exceeded and a warning on the progress line. "
+       "Nothing is clamped; the hard limit is parallel.skin (a step beyond the ghost layer stops the run)."},
       {"output.every", VT::Integer, "100", "-", B::AtLeastOne, false, "Steps between series rows and progress lines."},
       {"output.snapshot_every", VT::Integer, "0", "-", B::None, false,
        "Steps between snapshots (0: only the final one)."},
@@ -132,6 +142,50 @@ std::vector<Parameter> build_table() {
   };
 }
 }  // namespace
+
+const std::vector<std::string>& accuracy_names() {
+  static const std::vector<std::string> names = {"fast", "balanced", "reference"};
+  return names;
+}
+
+// What fast and reference change, each against the default (= balanced). The figures behind the
+// choices are in docs/PERFORMANCE.md (the tolerance and dt sweeps of the deposition).
+const std::vector<PresetValues>& accuracy_presets() {
+  static const std::vector<PresetValues> presets = {
+      {"solver.tolerance", "1e-3", "1e-6",
+       "fast: on the 2000-grain deposition 1e-3 needs 69 sweeps a step against 692 at 1e-5 and keeps overlaps "
+       "below 6e-4 R and the mean floor force within 4e-4; reference: a decade below the default (what "
+       "impulse_change stops on, where the scene chooses that criterion)"},
+      {"solver.max_iterations", "200", "5000",
+       "fast: above the 174 sweeps the deposition's worst step took at 1e-3, so the cap bounds only pathological "
+       "steps; reference: room for the violation criterion on slowly converging columns"},
+      {"solver.criterion", "impulse_change", "violation",
+       "reference: the constraint violation cannot pass a stalled solve (a tall column), the impulse change can"},
+      {"liquid.bridge_force", "closed_form", "table",
+       "reference: the Young-Laplace table, of which Willett's closed form is a fit (a few per cent off in force "
+       "and rupture distance, docs/YOUNG_LAPLACE.md)"},
+      {"liquid.pressure_tolerance", "1e-8", "1e-12",
+       "fast: pressures to about cond(A) 1e-8 (fluxes move liquid between cells conservatively whatever the "
+       "residual); reference: the default already lies near the residual's round-off floor on ill-conditioned "
+       "networks (docs/PRESSURE_SOLVER.md), tighter could fail to converge"},
+      {"liquid.delaunay_tolerance", "1e-4", "1e-8",
+       "the network rebuild policy: fast rebuilds the pore network less often (a cell may be 1e-4 of its squared "
+       "circumradius non-Delaunay), reference as soon as it is 1e-8 off"},
+      {"time.max_step_displacement", "0.4", "0.05",
+       "the dt bound (balanced 0.25: the default deposition's fastest grains, falling from z = 36, move 0.18 R a "
+       "step): fast reports steps that move a grain over 0.4 R, just below the hard limit (the search reaches "
+       "2 |v| dt within the ghost skin of one radius: about 0.5 R a step), reference over 0.05 R (a contact "
+       "normal then turns by at most about 3 degrees a step)"},
+  };
+  return presets;
+}
+
+std::string preset_value(const PresetValues& v, const std::string& name) {
+  if (name == "fast") return v.fast;
+  if (name == "reference") return v.reference;
+  const Parameter* p = find_parameter(v.path);
+  return p && p->fallback ? *p->fallback : "";
+}
 
 const std::vector<Parameter>& parameter_table() {
   // The core keys, then each liquid model's block (a key two models share is declared by the
@@ -214,6 +268,18 @@ std::string scene_keys_markdown() {
     md << "| `" << p.path << "` | " << type << " | " << fallback << " | " << p.unit << " | "
        << describe(p.bound) << " | " << (phase ? "*phase* " : "") << doc << " |\n";
   }
+  md << "\n## Accuracy presets (`accuracy`)\n\n"
+        "`accuracy: fast | balanced | reference` (default balanced) gives the keys below the value of its column "
+        "where the scene (or `--set`) does not set them; a key the scene sets always wins, and `--set KEY=null` hands "
+        "it back to the preset. balanced is every key's default, so a scene without `accuracy` runs exactly as "
+        "before the presets. `wetcd check` ends with one comment line per key (`# KEY = VALUE (explicit | preset "
+        "NAME | default)`), and so does `scene.resolved.yaml`. The liquid keys take effect in the models that read "
+        "them. The preset itself is left out of the physics fingerprint (the values it resolves to are in it), so a "
+        "restart may change it where only phase keys change. Costs and errors: docs/PERFORMANCE.md.\n\n"
+        "| key | fast | balanced (default) | reference | why |\n|---|---|---|---|---|\n";
+  for (const auto& v : accuracy_presets())
+    md << "| `" << v.path << "` | `" << v.fast << "` | `" << preset_value(v, "balanced") << "` | `" << v.reference
+       << "` | " << v.why << " |\n";
   md << "\n## Series columns (series.csv)\n\n"
         "| column | unit | meaning |\n|---|---|---|\n"
         "| `step`, `time`, `dt` | -, time, time | steps completed, the time (step * dt while dt never changed: Protocols), the step |\n"
@@ -226,6 +292,11 @@ std::string scene_keys_markdown() {
         "| `capped_steps` | - | steps since the previous row (a checkpoint carries the count, root attribute "
         "`capped_steps`, so a restart between rows continues it) whose solve reached solver.max_iterations without meeting solver.criterion; the progress line "
         "warns when they are at least 10 % of those steps |\n"
+        "| `step_displacement` | R | the row's step's largest distance a grain moved, over its radius (\\|v\\| dt / R); "
+        "0 where no grain moves |\n"
+        "| `displacement_exceeded` | - | steps since the previous row (a checkpoint carries the count, root attribute "
+        "`displacement_exceeded`) whose step_displacement exceeded time.max_step_displacement; the progress line "
+        "warns when there are any |\n"
         "| `contacts`, `wall_contacts` | - | grain-grain and grain-wall pairs in the contact solve (gap below the "
         "search margin), loaded or not |\n"
         "| `kinetic_energy`, `rotational_energy` | energy | translational plus rotational energy of the grains; "

@@ -10,7 +10,7 @@ const std::vector<std::string>& phase_key_list() {
   // the liquid's source (condensation, evaporation, injection).
   static const std::vector<std::string> keys = {
       "contact.friction",   "walls[].velocity", "walls[].stress", "walls[].strain_rate", "walls[].mass",
-      "walls[].friction",   "time.dt",          "solver.*",       "output.*",            "liquid.source.*"};
+      "walls[].friction",   "time.dt",          "time.max_step_displacement", "solver.*",       "output.*",            "liquid.source.*"};
   return keys;
 }
 

@@ -310,7 +310,8 @@ std::string physics_fingerprint(const YAML::Node& resolved) {
   std::vector<std::string> lines;
   for (const auto& kv : resolved) {
     const std::string key = kv.first.as<std::string>();
-    if (key == "time" || key == "output" || key == "solver" || key == "parallel") continue;
+    // (accuracy: the keys it resolves are fingerprinted themselves)
+    if (key == "time" || key == "output" || key == "solver" || key == "parallel" || key == "accuracy") continue;
     canonical_lines(kv.second, key, key, lines);
   }
   std::sort(lines.begin(), lines.end());
@@ -620,6 +621,8 @@ Scene build(const Context& ctx, YAML::Node root, const std::string& scene_dir) {
     if (n < 1) ctx.fail("time.end", "must be at least one time step");
     s.steps = static_cast<std::uint64_t>(n);
   }
+  s.max_step_displacement = t["max_step_displacement"].as<double>();
+  s.accuracy = root["accuracy"].as<std::string>();
   const auto& o = root["output"];
   s.output.every = o["every"].as<std::uint64_t>();
   s.output.snapshot_every = o["snapshot_every"].as<std::uint64_t>();
@@ -659,12 +662,50 @@ Scene build(const Context& ctx, YAML::Node root, const std::string& scene_dir) {
 // up to `phase`, in order, resolved.
 Scene resolve_phase(const Context& ctx, const Scene& base, std::size_t phase);
 
+// The node at a dotted path of plain sections (no list items), or an undefined node.
+YAML::Node find_path(YAML::Node root, const std::string& path) {
+  YAML::Node cur = root;
+  std::stringstream ss(path);
+  for (std::string part; std::getline(ss, part, '.');) {
+    if (!cur.IsMap() || !cur[part]) return YAML::Node(YAML::NodeType::Undefined);
+    YAML::Node next = cur[part];
+    cur.reset(next);  // (operator= would assign through the handle into the document)
+  }
+  return cur;
+}
+
+// The accuracy preset: each governed key the scene does not set gets the preset's value (balanced:
+// left to fill_section, which gives the table's default). Returns each key's source, in the
+// presets' order; the values are read once the scene is resolved.
+std::vector<PresetResolution> apply_accuracy_preset(const Context& ctx, YAML::Node root) {
+  const std::string name = root["accuracy"] ? root["accuracy"].Scalar() : *find_parameter("accuracy")->fallback;
+  std::vector<PresetResolution> out;
+  for (const PresetValues& v : accuracy_presets()) {
+    PresetResolution r{v.path, "", "default"};
+    if (find_path(root, v.path).IsDefined()) {
+      r.source = "explicit";
+    } else if (name != "balanced") {
+      const Parameter* p = find_parameter(v.path);
+      const YAML::Node value = YAML::Load(preset_value(v, name));
+      check_value(ctx, v.path + " (set by accuracy: " + name + ")", *p, value);
+      const std::size_t dot = v.path.rfind('.');  // the presets govern keys one level deep
+      const std::string section = v.path.substr(0, dot);
+      if (!root[section]) root[section] = YAML::Node(YAML::NodeType::Map);
+      root[section][v.path.substr(dot + 1)] = value;
+      r.source = "preset " + name;
+    }
+    out.push_back(r);
+  }
+  return out;
+}
+
 Scene resolve(const Context& ctx, YAML::Node root, const std::vector<std::string>& overrides,
               const std::string& scene_dir) {
   if (!root.IsMap()) throw InputError(ctx.file + ": expected a YAML map of scene keys at the top level");
   for (const auto& o : overrides) apply_override(ctx, root, o);
   const YAML::Node written = YAML::Clone(root);
   validate_keys(ctx, root, "", "");
+  std::vector<PresetResolution> preset = apply_accuracy_preset(ctx, root);
   fill_section(ctx, root, "", "");
   for (const char* sec : kSections) {
     if (!root[sec]) root[sec] = YAML::Node(YAML::NodeType::Map);
@@ -676,6 +717,12 @@ Scene resolve(const Context& ctx, YAML::Node root, const std::vector<std::string
     for (std::size_t k = 0; k < root["walls"].size(); ++k)
       fill_section(ctx, root["walls"][k], "walls[].", "walls." + std::to_string(k) + ".");
   Scene s = build(ctx, root, scene_dir);
+  for (PresetResolution& r : preset) {
+    YAML::Emitter e;
+    e << find_path(s.resolved, r.key);
+    r.value = e.c_str();
+  }
+  s.preset_resolution = std::move(preset);
   s.written = written;
   s.scene_dir = scene_dir;
   return s;
@@ -739,10 +786,16 @@ double default_number(const std::string& key) {
   return YAML::Load(*p->fallback).as<double>();
 }
 
+std::string preset_report(const Scene& s) {
+  std::string out = "# accuracy: " + s.accuracy + " (what it governs, docs/SCENES.md, Accuracy presets)\n";
+  for (const PresetResolution& r : s.preset_resolution) out += "#   " + r.key + " = " + r.value + " (" + r.source + ")\n";
+  return out;
+}
+
 std::string emit_resolved(const Scene& s) {
   YAML::Emitter e;
   e << s.resolved;
-  return std::string(e.c_str()) + "\n";
+  return std::string(e.c_str()) + "\n" + preset_report(s);
 }
 
 }  // namespace wetcd::scene

@@ -260,6 +260,11 @@ CASES = [
          expect=["'solver.criterion'", "one of impulse_change, violation"]),
     Case("zero_violation_tolerance", _set("solver.violation_tolerance", 0.0),
          expect=["'solver.violation_tolerance'", "> 0"]),
+    # accuracy presets (issue 16)
+    Case("unknown_accuracy_preset", _set("accuracy", "turbo"),
+         expect=["'accuracy'", "one of fast, balanced, reference", "'turbo'"]),
+    Case("negative_max_step_displacement", _set("time.max_step_displacement", -0.1),
+         expect=["'time.max_step_displacement'", "> 0"]),
     Case("zero_check_every", _set("solver.check_every", 0), expect=["'solver.check_every'", ">= 1"]),
     Case("negative_friction", _set("contact.friction", -0.1), expect=["'contact.friction'", ">= 0"]),
     Case("negative_wall_friction", _set("walls.0.friction", -0.1), expect=["'walls.0.friction'", ">= 0"]),

@@ -80,6 +80,9 @@ class ContactSolve : public Stage {
   NlgsParameters prm_;
   NlgsSolver solver_;
   std::vector<double> wall_vn_start_, wall_copies_, reduction_;
+  // The walls whose normal velocity is an unknown of the solve (stress walls); only they take
+  // part in the reductions across ranks. Empty without a stress wall.
+  std::vector<std::uint32_t> free_walls_;
 };
 
 // Implicit Euler: x(t+dt) = x(t) + dt v(t+dt); walls move with their velocity. Measures the

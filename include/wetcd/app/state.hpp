@@ -60,6 +60,12 @@ struct SimulationState {
   // Steps since the last series row whose contact solve reached solver.max_iterations without
   // meeting its criterion (the series' capped_steps; reset by each row; checkpoints carry it).
   std::uint64_t capped_steps = 0;
+  // The largest |v| dt / R over the grains in the last step (how far a grain moved in units of
+  // its radius), and the steps since the last series row where it exceeded
+  // time.max_step_displacement (the series' step_displacement and displacement_exceeded; reset
+  // by each row; checkpoints carry the count).
+  double step_displacement = 0;
+  std::uint64_t displacement_exceeded = 0;
   double max_overlap = 0;         // at the end of the last step, length
   std::uint64_t contact_updates = 0;  // summed over all steps of this run
   std::uint64_t ruptures = 0, formations = 0;  // bridges this rank ruptured / formed, this run

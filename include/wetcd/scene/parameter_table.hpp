@@ -34,6 +34,21 @@ struct Parameter {
 };
 
 const std::vector<Parameter>& parameter_table();
+
+// Accuracy presets (scene key `accuracy`): for each key a preset governs, the value that `fast`
+// and `reference` give it where the scene does not set it. `balanced` is every key's default of
+// the table (so a scene without `accuracy` runs as before presets existed). Declared once, in
+// src/scene/parameter_table.cpp; `wetcd docs` prints it.
+struct PresetValues {
+  std::string path;       // a key of the parameter table
+  std::string fast;       // YAML text
+  std::string reference;  // YAML text
+  std::string why;        // the reasoning, for docs/SCENES.md
+};
+const std::vector<std::string>& accuracy_names();  // fast, balanced, reference
+const std::vector<PresetValues>& accuracy_presets();
+// The value preset `name` gives the key (YAML text); for balanced the table's default.
+std::string preset_value(const PresetValues& v, const std::string& name);
 const Parameter* find_parameter(const std::string& path);
 // True when `path` names a section (a map that holds parameters), e.g. "solver".
 bool is_section(const std::string& path);

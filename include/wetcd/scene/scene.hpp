@@ -103,6 +103,13 @@ struct LiquidKeys {
   std::function<void(const std::string& key, const std::string& what)> fail;  // throws InputError
 };
 
+// How a key governed by the accuracy presets got its value (`wetcd check`, scene.resolved.yaml).
+struct PresetResolution {
+  std::string key;     // dotted path
+  std::string value;   // as resolved (YAML text)
+  std::string source;  // "explicit", "preset NAME" or "default"
+};
+
 struct Scene {
   std::string file;  // the scene file as given (for messages)
   std::string name;
@@ -120,6 +127,9 @@ struct Scene {
   SolverSpec solver;
   double dt = 0;
   std::uint64_t steps = 0;
+  double max_step_displacement = 0;  // time.max_step_displacement: |v| dt / R a step may reach unreported
+  std::string accuracy;              // the accuracy preset (fast, balanced, reference)
+  std::vector<PresetResolution> preset_resolution;  // each preset-governed key, in the presets' order
   OutputSpec output;
   double imbalance_threshold = 0;
   std::uint64_t rebalance_every = 0;
@@ -142,7 +152,10 @@ Scene load_scene(const std::string& file, const std::vector<std::string>& overri
 // Same, from YAML text (tests); `file` only labels the messages.
 Scene parse_scene(const std::string& yaml_text, const std::string& file,
                   const std::vector<std::string>& overrides = {});
+// The resolved scene as YAML, ending with comment lines (so that it stays a scene) that say what
+// each key the accuracy preset governs resolved to and why.
 std::string emit_resolved(const Scene& s);
+std::string preset_report(const Scene& s);
 // The scene of phase `phase` of the base scene's protocol: the sets of the phases up to it
 // applied to the scene as written. Every phase's scene was checked when the base was read.
 Scene phase_scene(const Scene& base, std::size_t phase);
