@@ -153,3 +153,24 @@ def test_bad_preset_values_are_refused(run_wetcd, tmp_path, setting, key, expect
         assert rc == 1, err
         assert f"key '{key}'" in err and expected in err and str(scene) in err, err
     assert not out.exists()
+
+
+def test_a_restart_between_rows_continues_the_count(run_wetcd, tmp_path):
+    # checkpoints every 50 steps: the one of step 50 (between the rows at 35 and 70) carries the
+    # 15 steps over the bound since the row of step 35 (root attribute displacement_exceeded); a
+    # restart from it in a copy of the output directory writes the same rows
+    rows, _, whole = run_fall(run_wetcd, tmp_path, "whole", "accuracy=reference", "output.checkpoint_every=50")
+    with h5py.File(whole / "checkpoint_00000050.h5", "r") as f:
+        assert f.attrs["displacement_exceeded"] == 15
+    out = tmp_path / "restarted"
+    out.mkdir()
+    for name in ("series.csv", "checkpoint_00000050.h5"):
+        (out / name).write_bytes((whole / name).read_bytes())
+    run_ok(run_wetcd, ["run", tmp_path / "fall.yaml", "--output", out, "--set", "accuracy=reference",
+                       "--set", "output.checkpoint_every=50", "--restart", out / "checkpoint_00000050.h5"])
+    again = read_rows(out)
+    assert [r["step"] for r in again] == [r["step"] for r in rows]
+    for a, b in zip(rows, again):
+        assert (a["displacement_exceeded"], a["step_displacement"]) == (b["displacement_exceeded"],
+                                                                        b["step_displacement"]), a["step"]
+    assert int(rows[2]["displacement_exceeded"]) == expected_exceeded(0.05, 70) == 35
