@@ -153,9 +153,9 @@ const std::vector<std::string>& accuracy_names() {
 const std::vector<PresetValues>& accuracy_presets() {
   static const std::vector<PresetValues> presets = {
       {"solver.tolerance", "1e-3", "1e-6",
-       "fast: on the 2000-grain deposition 1e-3 needs 69 sweeps a step against 692 at 1e-5 and keeps overlaps "
-       "below 6e-4 R and the mean floor force within 4e-4; reference: a decade below the default (what "
-       "impulse_change stops on, where the scene chooses that criterion)"},
+       "fast: on the 2000-grain deposition 1e-3 needs 66 sweeps a step against 689 at 1e-5, keeps overlaps below "
+       "7e-4 R and the floor force (mean of the last 10 % of the steps) within 6e-4 of the weight; reference: a "
+       "decade below the default (what impulse_change stops on, where the scene chooses that criterion)"},
       {"solver.max_iterations", "200", "5000",
        "fast: above the 174 sweeps the deposition's worst step took at 1e-3, so the cap bounds only pathological "
        "steps; reference: room for the violation criterion on slowly converging columns"},
@@ -172,10 +172,11 @@ const std::vector<PresetValues>& accuracy_presets() {
        "the network rebuild policy: fast rebuilds the pore network less often (a cell may be 1e-4 of its squared "
        "circumradius non-Delaunay), reference as soon as it is 1e-8 off"},
       {"time.max_step_displacement", "0.4", "0.05",
-       "the dt bound (balanced 0.25: the default deposition's fastest grains, falling from z = 36, move 0.18 R a "
-       "step): fast reports steps that move a grain over 0.4 R, just below the hard limit (the search reaches "
-       "2 |v| dt within the ghost skin of one radius: about 0.5 R a step), reference over 0.05 R (a contact "
-       "normal then turns by at most about 3 degrees a step)"},
+       "the dt bound. balanced 0.25: a grain of the default deposition falling from z = 36 reaches at most "
+       "sqrt(2 g 36) dt / R = 0.18 (0.127 measured in its first 400 steps). fast reports steps that move a grain "
+       "over 0.4 R, just below the hard limit (the search reaches twice the step's displacement within the ghost "
+       "skin of one radius: about 0.5 R a step); reference over 0.05 R (a contact normal then turns by at most "
+       "about 3 degrees a step)"},
   };
   return presets;
 }
