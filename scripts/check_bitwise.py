@@ -48,8 +48,9 @@ def cpu_model():
 
 
 # Left out of the series hash: wall_seconds (a clock), and the columns added on 2026-12-20 (issue 16:
-# the stopping criterion), so that the reference recorded before them still checks every older column.
-UNHASHED_COLUMNS = {"wall_seconds", "constraint_violation", "capped_steps"}
+# the stopping criterion) and 2026-12-21 (issue 15: neighbour_rebuilds, the Verlet list), so that the
+# reference recorded before them still checks every older column.
+UNHASHED_COLUMNS = {"wall_seconds", "constraint_violation", "capped_steps", "neighbour_rebuilds"}
 
 
 def series_hash(path):

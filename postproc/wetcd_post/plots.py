@@ -32,7 +32,7 @@ COLUMN_UNITS = {
     "step": "-", "time": "time", "dt": "time", "iterations": "-", "residual": "-", "contacts": "-",
     "wall_contacts": "-", "kinetic_energy": "mass length²/time²",
     "rotational_energy": "mass length²/time²", "max_overlap": "length", "imbalance": "-",
-    "migrated": "-", "wall_seconds": "s", "stress_xx": "force/length²", "stress_yy": "force/length²",
+    "migrated": "-", "neighbour_rebuilds": "-", "wall_seconds": "s", "stress_xx": "force/length²", "stress_yy": "force/length²",
     "stress_zz": "force/length²", "liquid_volume": "length³", "solid_fraction": "-", "phase": "-",
 }
 LOG_COLUMNS = {"kinetic_energy", "residual"}

@@ -8,12 +8,16 @@
 namespace wetcd {
 
 NeighbourSearch::NeighbourSearch(std::shared_ptr<parallel::Context> ctx, const Domain& domain, double curve_cell,
-                                 double static_margin, double reach_limit)
+                                 double static_margin, double reach_limit, double verlet_skin,
+                                 std::uint64_t checkpoint_every)
     : ctx_(std::move(ctx)),
       curve_(domain, curve_cell),
       detection_(domain),
       search_margin_(static_margin),
-      reach_limit_(reach_limit) {}
+      reach_limit_(reach_limit),
+      checkpoint_every_(checkpoint_every) {
+  if (verlet_skin > 0) verlet_ = std::make_unique<VerletList>(domain, verlet_skin);
+}
 
 void NeighbourSearch::run(SimulationState& s) {
   Particles& p = s.particles;
@@ -47,12 +51,32 @@ void NeighbourSearch::run(SimulationState& s) {
     vmax2 = std::max(vmax2, p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k] + p.vz[k] * p.vz[k]);
   double wall_speed = 0;
   for (const Wall& w : s.walls) wall_speed = std::max(wall_speed, norm(w.velocity));
-  const double speed = ctx.comm.max(std::sqrt(vmax2)) + s.dt * norm(s.gravity) + wall_speed;
+  double fastest = std::sqrt(vmax2), displacement = 0;
+  if (verlet_) {
+    // The largest displacement since the build travels in the speed's reduction (infinite where
+    // a rank's grains changed), so every rank takes the same rebuild decision.
+    const bool forced = checkpoint_every_ > 0 && s.step % checkpoint_every_ == 0;
+    double m[2] = {fastest, !forced && verlet_->follow(p) ? verlet_->max_displacement(p) : INFINITY};
+    ctx.comm.max(m);
+    fastest = m[0], displacement = m[1];
+  } else {
+    fastest = ctx.comm.max(fastest);
+  }
+  const double speed = fastest + s.dt * norm(s.gravity) + wall_speed;
   const double margin = search_margin_ + 2 * s.dt * speed;
   if (margin > reach_limit_)
     throw RuntimeFailure("grains move up to " + std::to_string(s.dt * speed) + " in step " +
                          std::to_string(s.step + 1) + ", more than the ghost layer covers; reduce time.dt");
-  detection_.detect(p, s.walls, margin, s.contacts, s.wall_contacts, next_, next_walls_);
+  if (!verlet_) {
+    detection_.detect(p, s.walls, margin, s.contacts, s.wall_contacts, next_, next_walls_);
+    ++s.neighbour_rebuilds;
+  } else {
+    if (!verlet_->covers(margin, displacement)) {
+      verlet_->build(detection_, p, margin);
+      ++s.neighbour_rebuilds;
+    }
+    verlet_->detect(detection_, p, s.walls, margin, s.contacts, s.wall_contacts, next_, next_walls_);
+  }
   if (!s.glued.empty()) {  // a glued grain is part of its wall, not in contact with walls
     std::size_t kept = 0;
     for (std::size_t k = 0; k < next_walls_.size(); ++k) {
@@ -259,7 +283,8 @@ void add_dry_stages(Pipeline& pipeline, const scene::Scene& scene, const Simulat
   double rmin = INFINITY;
   for (double r : state.particles.radius) rmin = std::min(rmin, r);
   rmin = -ctx->comm.max(-rmin);
-  pipeline.add(std::make_unique<NeighbourSearch>(ctx, state.domain, 2 * rmax, scene.search_margin * rmin, reach_limit));
+  pipeline.add(std::make_unique<NeighbourSearch>(ctx, state.domain, 2 * rmax, scene.search_margin * rmin, reach_limit,
+                                                 scene.verlet_skin * rmin, scene.output.checkpoint_every));
   pipeline.add(std::make_unique<PredictFreeVelocities>());
   NlgsParameters prm;
   prm.dt = scene.dt;

@@ -158,6 +158,7 @@ void restore_dry_state(const scene::Scene& scene, const std::string& f, const io
   }
   state.step = r.step;
   state.capped_steps = r.capped_steps;  // since the series' last row before the checkpoint
+  state.neighbour_rebuilds = r.neighbour_rebuilds;
   // Time goes on from the checkpoint's: with the same step as the checkpoint's time step began
   // (so that a restart continues bitwise), from the checkpoint's step with another.
   if (r.dt == state.dt) {

@@ -302,7 +302,7 @@ std::unique_ptr<io::SeriesWriter> Simulation::begin_output() {
     }
   }
   const std::vector<double> first_row = series_row(0.0);
-  if (!continue_series) state_.capped_steps = 0;  // a series' first row is a row: the count starts there
+  if (!continue_series) state_.capped_steps = state_.neighbour_rebuilds = 0;  // a series' first row is a row: the counts start there
   if (rank_ == 0) {
     if (!continue_series) series->append(first_row);
     const std::string path = (fs::path(dir) / "scene.resolved.yaml").string();
@@ -324,7 +324,7 @@ void Simulation::write_due_output(io::SeriesWriter* series, bool phase_end) {
     const std::vector<double> row = series_row(t);
     if (rank_ == 0) series->append(row);
     progress_line(row, t, s - last_row_step_);
-    state_.capped_steps = 0;  // capped_steps counts from row to row
+    state_.capped_steps = state_.neighbour_rebuilds = 0;  // both count from row to row
     last_row_step_ = s;
   }
   if ((out.snapshot_every && s % out.snapshot_every == 0) || last) write_snapshot();

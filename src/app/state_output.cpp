@@ -62,6 +62,7 @@ io::StateRecord record_state(const SimulationState& s, const scene::Scene& scene
   r.time_origin = s.time_origin;
   r.step_origin = s.step_origin;
   r.capped_steps = s.capped_steps;
+  r.neighbour_rebuilds = s.neighbour_rebuilds;
   r.ranks = P;
   r.scene_hash = scene.physics_hash;
   r.scene_name = scene.name;
@@ -141,7 +142,7 @@ Vec3 stress_diagonal(const SimulationState& s, const parallel::Communicator& com
 std::vector<std::string> dry_series_columns(const std::vector<Wall>& walls) {
   std::vector<std::string> c = {"step", "time", "dt", "iterations", "residual", "constraint_violation",
                                 "capped_steps", "contacts", "wall_contacts",
-                                "kinetic_energy", "rotational_energy", "max_overlap", "imbalance", "migrated", "wall_seconds"};
+                                "kinetic_energy", "rotational_energy", "max_overlap", "imbalance", "migrated", "neighbour_rebuilds", "wall_seconds"};
   for (const Wall& w : walls) {
     c.push_back("wall." + w.name + ".position");
     c.push_back("wall." + w.name + ".force");
@@ -158,7 +159,7 @@ void append_dry_series(const SimulationState& s, const parallel::Context& ctx, d
                      double(comm.sum(std::uint64_t(s.wall_contacts.size()))), kinetic_energy(s, comm),
                      rotational_energy(s, comm), comm.max(s.max_overlap),
                      ctx.decomposition.imbalance(s.particles, s.contacts), double(comm.sum(ctx.ghosts.migrated())),
-                     wall_seconds});
+                     double(s.neighbour_rebuilds), wall_seconds});
   for (const Wall& w : s.walls) {
     v.push_back(w.normal_position());
     v.push_back(0.0 - dot(w.force, w.normal));  // (0 - x: no negative zero) compressive load on the wall

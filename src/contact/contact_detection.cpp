@@ -64,9 +64,11 @@ void ContactDetection::build_cells(const Particles& p, double cutoff) {
   for (std::size_t k = 0; k < n; ++k) cell_items_[fill[cell_of_[k]]++] = std::uint32_t(k);
 }
 
-void ContactDetection::detect(const Particles& p, const std::vector<Wall>& walls, double margin,
-                              const ContactSet& previous, const WallContactSet& previous_walls, ContactSet& out,
-                              WallContactSet& out_walls) {
+// Visits, for each owned particle i in memory order, every partner j whose surface gap is below
+// `margin` (pair(i, j, dx, dy, dz, d2), separation from i to j), then calls done(i). The rules
+// of which pairs this rank solves are here, so that detect and the candidate search agree.
+template <class Pair, class Done>
+void ContactDetection::visit_pairs(const Particles& p, double margin, Pair&& pair, Done&& done) {
   const std::size_t n = p.size();
   double rmax = 0;
   for (std::size_t k = 0; k < n; ++k) rmax = std::max(rmax, p.radius[k]);
@@ -94,13 +96,9 @@ void ContactDetection::detect(const Particles& p, const std::vector<Wall>& walls
     return count;
   };
 
-  out.clear();
-  std::size_t prev = 0;
-  const std::size_t nprev = previous.size();
   // Each pair is solved by exactly one rank, the owner of its lower id: pairs of two ghosts
   // are skipped, and a pair of an owned grain and a ghost only when the owned id is lower.
   for (std::size_t i = 0; i < p.owned; ++i) {
-    const std::size_t first = out.size();
     const std::uint32_t ci = cell_of_[i];
     const int c0 = int(ci % dims_[0]), c1 = int((ci / dims_[0]) % dims_[1]), c2 = int(ci / (dims_[0] * dims_[1]));
     int nb0[3], nb1[3], nb2[3];
@@ -121,38 +119,112 @@ void ContactDetection::detect(const Particles& p, const std::vector<Wall>& walls
             const double reach = ri + p.radius[j] + margin;
             const double d2 = dx * dx + dy * dy + dz * dz;
             if (d2 >= reach * reach) continue;
-            const double d = std::sqrt(d2);
-            const std::size_t m = out.size();
-            out.resize(m + 1);
-            out.i[m] = std::uint32_t(i);
-            out.j[m] = j;
-            out.nx[m] = dx / d;
-            out.ny[m] = dy / d;
-            out.nz[m] = dz / d;
-            out.gap[m] = d - ri - p.radius[j];
-            out.rx[m] = out.ry[m] = out.rz[m] = 0;
+            pair(std::uint32_t(i), j, dx, dy, dz, d2);
           }
         }
-    // Order this particle's partners by j (insertion sort: a handful of entries), then take
-    // the warm start from the previous set, which is ordered the same way.
-    for (std::size_t a = first + 1; a < out.size(); ++a)
-      for (std::size_t b = a; b > first && out.j[b - 1] > out.j[b]; --b) {
-        std::swap(out.j[b - 1], out.j[b]);
-        std::swap(out.nx[b - 1], out.nx[b]);
-        std::swap(out.ny[b - 1], out.ny[b]);
-        std::swap(out.nz[b - 1], out.nz[b]);
-        std::swap(out.gap[b - 1], out.gap[b]);
-      }
-    for (std::size_t m = first; m < out.size(); ++m) {
-      while (prev < nprev && (previous.i[prev] < i || (previous.i[prev] == i && previous.j[prev] < out.j[m]))) ++prev;
-      if (prev < nprev && previous.i[prev] == i && previous.j[prev] == out.j[m]) {
-        out.rx[m] = previous.rx[prev];
-        out.ry[m] = previous.ry[prev];
-        out.rz[m] = previous.rz[prev];
-      }
+    done(std::uint32_t(i));
+  }
+}
+
+namespace {
+// Orders the entries [first, out.size()) of one particle by j (insertion sort: a handful of
+// entries), then takes the warm start from `previous`, ordered the same way; `prev` walks it.
+void order_and_warm_start(std::uint32_t i, std::size_t first, const ContactSet& previous, std::size_t& prev,
+                          ContactSet& out) {
+  for (std::size_t a = first + 1; a < out.size(); ++a)
+    for (std::size_t b = a; b > first && out.j[b - 1] > out.j[b]; --b) {
+      std::swap(out.j[b - 1], out.j[b]);
+      std::swap(out.nx[b - 1], out.nx[b]);
+      std::swap(out.ny[b - 1], out.ny[b]);
+      std::swap(out.nz[b - 1], out.nz[b]);
+      std::swap(out.gap[b - 1], out.gap[b]);
+    }
+  const std::size_t nprev = previous.size();
+  for (std::size_t m = first; m < out.size(); ++m) {
+    while (prev < nprev && (previous.i[prev] < i || (previous.i[prev] == i && previous.j[prev] < out.j[m]))) ++prev;
+    if (prev < nprev && previous.i[prev] == i && previous.j[prev] == out.j[m]) {
+      out.rx[m] = previous.rx[prev];
+      out.ry[m] = previous.ry[prev];
+      out.rz[m] = previous.rz[prev];
     }
   }
+}
 
+// One contact from its separation (the same arithmetic wherever a pair is found).
+void push_contact(const Particles& p, std::uint32_t i, std::uint32_t j, double dx, double dy, double dz, double d2,
+                  ContactSet& out) {
+  const double d = std::sqrt(d2);
+  const std::size_t m = out.size();
+  out.resize(m + 1);
+  out.i[m] = i;
+  out.j[m] = j;
+  out.nx[m] = dx / d;
+  out.ny[m] = dy / d;
+  out.nz[m] = dz / d;
+  out.gap[m] = d - p.radius[i] - p.radius[j];
+  out.rx[m] = out.ry[m] = out.rz[m] = 0;
+}
+}  // namespace
+
+void ContactDetection::detect(const Particles& p, const std::vector<Wall>& walls, double margin,
+                              const ContactSet& previous, const WallContactSet& previous_walls, ContactSet& out,
+                              WallContactSet& out_walls) {
+  out.clear();
+  std::size_t prev = 0, first = 0;
+  visit_pairs(
+      p, margin,
+      [&](std::uint32_t i, std::uint32_t j, double dx, double dy, double dz, double d2) {
+        push_contact(p, i, j, dx, dy, dz, d2, out);
+      },
+      [&](std::uint32_t i) {
+        order_and_warm_start(i, first, previous, prev, out);
+        first = out.size();
+      });
+  detect_walls(p, walls, margin, previous_walls, out_walls);
+  compute_delassus(p, walls, out, out_walls);
+}
+
+void ContactDetection::find_candidates(const Particles& p, double margin, std::vector<std::uint32_t>& start,
+                                       std::vector<std::uint32_t>& partner) {
+  start.assign(p.owned + 1, 0);
+  partner.clear();
+  visit_pairs(
+      p, margin, [&](std::uint32_t, std::uint32_t j, double, double, double, double) { partner.push_back(j); },
+      [&](std::uint32_t i) {
+        std::sort(partner.begin() + start[i], partner.end());
+        start[i + 1] = std::uint32_t(partner.size());
+      });
+}
+
+void ContactDetection::detect_among(const Particles& p, const std::vector<Wall>& walls, double margin,
+                                    const std::vector<std::uint32_t>& start, const std::vector<std::uint32_t>& partner,
+                                    const ContactSet& previous, const WallContactSet& previous_walls, ContactSet& out,
+                                    WallContactSet& out_walls) {
+  // detect's tests and arithmetic on the candidates, which are already ordered by (i, j).
+  out.clear();
+  std::size_t prev = 0;
+  for (std::size_t i = 0; i < p.owned; ++i) {
+    const std::size_t first = out.size();
+    const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ri = p.radius[i];
+    for (std::uint32_t s = start[i]; s < start[i + 1]; ++s) {
+      const std::uint32_t j = partner[s];
+      if (p.inv_mass[i] == 0 && p.inv_mass[j] == 0) continue;
+      const double dx = domain_.minimum_image(0, p.x[j] - xi);
+      const double dy = domain_.minimum_image(1, p.y[j] - yi);
+      const double dz = domain_.minimum_image(2, p.z[j] - zi);
+      const double reach = ri + p.radius[j] + margin;
+      const double d2 = dx * dx + dy * dy + dz * dz;
+      if (d2 >= reach * reach) continue;
+      push_contact(p, std::uint32_t(i), j, dx, dy, dz, d2, out);
+    }
+    order_and_warm_start(std::uint32_t(i), first, previous, prev, out);  // (already ordered: a no-op sort)
+  }
+  detect_walls(p, walls, margin, previous_walls, out_walls);
+  compute_delassus(p, walls, out, out_walls);
+}
+
+void ContactDetection::detect_walls(const Particles& p, const std::vector<Wall>& walls, double margin,
+                                    const WallContactSet& previous_walls, WallContactSet& out_walls) const {
   out_walls.clear();
   std::size_t wprev = 0;
   const std::size_t nwprev = previous_walls.size();
@@ -179,7 +251,6 @@ void ContactDetection::detect(const Particles& p, const std::vector<Wall>& walls
       }
     }
   }
-  compute_delassus(p, walls, out, out_walls);
 }
 
 namespace {

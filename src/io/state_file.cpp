@@ -175,10 +175,11 @@ void write_root_attributes(Hdf5File& file, const StateRecord& s, const std::stri
   c.broadcast(scene_hash);
   c.broadcast(scene_name);
   double times[2] = {s.time_origin, s.phase_start_time};
-  long long counts[4] = {static_cast<long long>(s.step_origin), static_cast<long long>(s.protocol_phase),
-                         static_cast<long long>(s.phase_start_step), static_cast<long long>(s.capped_steps)};
+  long long counts[5] = {static_cast<long long>(s.step_origin), static_cast<long long>(s.protocol_phase),
+                         static_cast<long long>(s.phase_start_step), static_cast<long long>(s.capped_steps),
+                         static_cast<long long>(s.neighbour_rebuilds)};
   c.broadcast(times, 2);
-  c.broadcast(counts, 4);
+  c.broadcast(counts, 5);
 
   file.write_attribute<std::uint64_t>("/", "step", step);
   file.write_attribute<double>("/", "time", time_dt[0]);
@@ -191,6 +192,7 @@ void write_root_attributes(Hdf5File& file, const StateRecord& s, const std::stri
   file.write_attribute<double>("/", "time_origin", times[0]);
   file.write_attribute<std::uint64_t>("/", "step_origin", static_cast<std::uint64_t>(counts[0]));
   file.write_attribute<std::uint64_t>("/", "capped_steps", static_cast<std::uint64_t>(counts[3]));
+  file.write_attribute<std::uint64_t>("/", "neighbour_rebuilds", static_cast<std::uint64_t>(counts[4]));
   if (counts[1] >= 0) {
     file.write_attribute<std::int32_t>("/", "protocol_phase", static_cast<std::int32_t>(counts[1]));
     file.write_attribute<std::uint64_t>("/", "phase_start_step", static_cast<std::uint64_t>(counts[2]));
@@ -272,6 +274,8 @@ StateRecord read_open_file(const Hdf5File& file, std::string& label) {
   if (file.has_attribute("/", "time_origin")) s.time_origin = file.read_attribute<double>("/", "time_origin");
   if (file.has_attribute("/", "step_origin")) s.step_origin = file.read_attribute<std::uint64_t>("/", "step_origin");
   if (file.has_attribute("/", "capped_steps")) s.capped_steps = file.read_attribute<std::uint64_t>("/", "capped_steps");
+  if (file.has_attribute("/", "neighbour_rebuilds"))
+    s.neighbour_rebuilds = file.read_attribute<std::uint64_t>("/", "neighbour_rebuilds");
   if (file.has_attribute("/", "protocol_phase")) {
     s.protocol_phase = file.read_attribute<std::int32_t>("/", "protocol_phase");
     for (const char* name : {"phase_start_step", "phase_start_time"}) reader.require_attribute(name);

@@ -83,6 +83,14 @@ std::vector<Parameter> build_table() {
       {"contact.search_margin", VT::Real, "0.05", "-", B::Positive, false,
        "Pairs closer than this fraction of the smallest radius (plus twice the distance the fastest grain "
        "moves in a step) enter the contact solve."},
+      {"contact.verlet_skin", VT::Real, "0", "-", B::NonNegative, false,
+       "Skin of a Verlet list, in units of the smallest radius. 0: the pairs are searched by linked cells every "
+       "step. > 0: the search finds the pairs within the margin plus this skin, and the following steps take "
+       "their contacts from that list, until a grain may have moved too far (the margin plus twice the largest "
+       "displacement since the search exceeds the search's margin plus the skin: with a constant margin, a grain "
+       "moved more than half the skin), a grain changed rank or ghost layer, or a checkpoint step passed. The "
+       "contacts, and so the run, are the same bit for bit as with 0 (series column neighbour_rebuilds counts "
+       "the searches). The periodic extents must hold twice the range 2 r_max + margin + skin."},
       {"solver.tolerance", VT::Real, "1e-5", "-", B::Positive, false,
        "Criterion impulse_change: NLGS stops when the relative impulse change of a sweep (sum of the increments over "
        "sum of the impulses, L1) falls below this."},
@@ -233,6 +241,9 @@ std::string scene_keys_markdown() {
         "| `max_overlap` | length | largest overlap of a solved pair at the end of the step |\n"
         "| `imbalance` | - | largest rank load (grains + contacts) over the mean; 1 on one rank |\n"
         "| `migrated` | - | grains moved to another rank since the start of this run (all ranks) |\n"
+        "| `neighbour_rebuilds` | - | full neighbour searches (linked cells) since the previous row: every step at "
+        "contact.verlet_skin 0, the Verlet list's builds otherwise (a checkpoint carries the count, root attribute "
+        "`neighbour_rebuilds`) |\n"
         "| `wall_seconds` | s | wall-clock time since the start of this run (process) |\n"
         "| `wall.NAME.position` | length | the wall's point projected on its normal (p . n) |\n"
         "| `wall.NAME.force` | force | normal load the grains put on the wall over the step (> 0 pushing) |\n"

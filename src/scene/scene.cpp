@@ -542,6 +542,7 @@ Scene build(const Context& ctx, YAML::Node root, const std::string& scene_dir) {
 
   s.friction = root["contact"]["friction"].as<double>();
   s.search_margin = root["contact"]["search_margin"].as<double>();
+  s.verlet_skin = root["contact"]["verlet_skin"].as<double>();
 
   if (root["walls"]) {
     std::map<std::string, int> names;

@@ -67,10 +67,11 @@ def all_datasets(path):
     return out
 
 
-def assert_restart_is_bitwise(wetcd_exe, ranks, scene, steps, tmp_path):
+def assert_restart_is_bitwise(wetcd_exe, ranks, scene, steps, tmp_path, extra=()):
     half = steps // 2
     # rows, checkpoints and no snapshots at the same steps in both runs (a run ends with a row)
-    quiet = ["--set", "output.snapshot_every=0", "--set", f"output.checkpoint_every={half}", "--set", f"output.every={half}"]
+    quiet = ["--set", "output.snapshot_every=0", "--set", f"output.checkpoint_every={half}", "--set", f"output.every={half}",
+             *extra]
     whole, split = tmp_path / "whole", tmp_path / "split"
     run_on_ranks(wetcd_exe, ranks, ["run", scene, "--output", whole, "--set", f"time.steps={steps}", *quiet])
     run_on_ranks(wetcd_exe, ranks, ["run", scene, "--output", split, "--set", f"time.steps={half}", *quiet])
@@ -132,3 +133,15 @@ def test_violation_criterion_restarts_bitwise(wetcd_exe, ranks, tmp_path):
     series = assert_restart_is_bitwise(wetcd_exe, ranks, scene, 400, tmp_path)
     assert (series["capped_steps"][1:] > 0).any() and (series["iterations"][1:] % 5 == 0).all()
     assert (series["constraint_violation"][1:] > 0).all()
+
+
+@pytest.mark.parametrize("ranks", [1, 2])
+def test_verlet_list_restarts_bitwise(wetcd_exe, ranks, tmp_path):
+    # contact.verlet_skin > 0: the restart starts without a list and searches at its first step, so
+    # the whole run rebuilds after each checkpoint step too; neighbour_rebuilds (a series column,
+    # compared above) shows that both searched at the same steps
+    if ranks > 1 and MPIRUN is None:
+        pytest.skip("mpirun not installed")
+    series = assert_restart_is_bitwise(wetcd_exe, ranks, REPO / "input" / "deposition.yaml", 40, tmp_path,
+                                       ["--set", "contact.verlet_skin=0.3"])
+    assert 0 < series["neighbour_rebuilds"][1:].sum() < 40  # the list served some steps

@@ -8,6 +8,7 @@
 #include "wetcd/contact/contact_detection.hpp"
 #include "wetcd/contact/nlgs_solver.hpp"
 #include "wetcd/contact/space_filling_curve.hpp"
+#include "wetcd/contact/verlet_list.hpp"
 #include "wetcd/parallel/context.hpp"
 #include "wetcd/scene/scene.hpp"
 
@@ -18,10 +19,16 @@ namespace wetcd {
 // step's contacts by linked cells, warm-started from last step's impulses (matched by ids).
 // Liquid bridges travel the same way, and every bridged pair enters the contact solve even
 // when its gap exceeds the search margin (the bridge's attraction acts through it).
+// With a Verlet skin > 0 (contact.verlet_skin, absolute here) the pairs come from a Verlet list,
+// rebuilt when a grain may have moved too far since its build, when the owned or ghost grains
+// changed, and at the first step after every checkpoint_every-th step (so that a restart from
+// such a checkpoint, which starts without a list, rebuilds where the whole run does). Each full
+// search counts in SimulationState::neighbour_rebuilds.
 class NeighbourSearch : public Stage {
  public:
   NeighbourSearch(std::shared_ptr<parallel::Context> ctx, const Domain& domain, double curve_cell,
-                  double search_margin, double reach_limit);
+                  double search_margin, double reach_limit, double verlet_skin = 0,
+                  std::uint64_t checkpoint_every = 0);
   std::string name() const override { return "neighbour_search"; }
   void run(SimulationState& s) override;
 
@@ -30,6 +37,8 @@ class NeighbourSearch : public Stage {
   SpaceFillingCurveOrder curve_;
   ContactDetection detection_;
   double search_margin_, reach_limit_;
+  std::unique_ptr<VerletList> verlet_;  // null: a full search every step
+  std::uint64_t checkpoint_every_ = 0;
   ContactSet next_;
   WallContactSet next_walls_;
   std::vector<parallel::ContactRecord> records_;

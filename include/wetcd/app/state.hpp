@@ -60,6 +60,9 @@ struct SimulationState {
   // Steps since the last series row whose contact solve reached solver.max_iterations without
   // meeting its criterion (the series' capped_steps; reset by each row; checkpoints carry it).
   std::uint64_t capped_steps = 0;
+  // Full neighbour searches since the last series row (every step, or a Verlet list's rebuilds;
+  // the series' neighbour_rebuilds; reset by each row; checkpoints carry it). The same on every rank.
+  std::uint64_t neighbour_rebuilds = 0;
   double max_overlap = 0;         // at the end of the last step, length
   std::uint64_t contact_updates = 0;  // summed over all steps of this run
   std::uint64_t ruptures = 0, formations = 0;  // bridges this rank ruptured / formed, this run

@@ -26,6 +26,20 @@ class ContactDetection {
   void detect(const Particles& p, const std::vector<Wall>& walls, double margin, const ContactSet& previous,
               const WallContactSet& previous_walls, ContactSet& out, WallContactSet& out_walls);
 
+  // The pairs detect would find with `margin` (walls aside), as candidates for later steps (the
+  // Verlet list, contact/verlet_list.hpp): the partners of owned particle i are
+  // partner[start[i] .. start[i + 1]), ascending.
+  void find_candidates(const Particles& p, double margin, std::vector<std::uint32_t>& start,
+                       std::vector<std::uint32_t>& partner);
+
+  // detect with the pairs taken from candidates (find_candidates at a larger margin, earlier
+  // positions) instead of the cells: the same tests and arithmetic, the same order, so the same
+  // contact set bit for bit whenever the candidates hold every pair within `margin`.
+  void detect_among(const Particles& p, const std::vector<Wall>& walls, double margin,
+                    const std::vector<std::uint32_t>& start, const std::vector<std::uint32_t>& partner,
+                    const ContactSet& previous, const WallContactSet& previous_walls, ContactSet& out,
+                    WallContactSet& out_walls);
+
   // Adds the pairs (i[k], j[k]) (sorted by (i, j), i < j) that `out` lacks, with their geometry,
   // Delassus entries and warm start from `previous`, keeping `out` ordered by (i, j). Pairs of
   // two immobile grains are left out, as in detect.
@@ -41,6 +55,10 @@ class ContactDetection {
 
  private:
   void build_cells(const Particles& p, double cutoff);
+  template <class Pair, class Done>
+  void visit_pairs(const Particles& p, double margin, Pair&& pair, Done&& done);
+  void detect_walls(const Particles& p, const std::vector<Wall>& walls, double margin,
+                    const WallContactSet& previous_walls, WallContactSet& out_walls) const;
 
   Domain domain_;
   int dims_[3] = {1, 1, 1};

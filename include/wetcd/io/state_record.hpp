@@ -26,6 +26,9 @@ struct StateRecord {
   // Steps since the last series row whose contact solve was capped (SimulationState::capped_steps),
   // so that a restart between rows continues the series' capped_steps; 0 from an older file.
   std::uint64_t capped_steps = 0;
+  // Full neighbour searches since the last series row (SimulationState::neighbour_rebuilds), the
+  // same way; 0 from an older file.
+  std::uint64_t neighbour_rebuilds = 0;
 
   // /particles, N rows, ascending id
   std::vector<std::uint64_t> id;

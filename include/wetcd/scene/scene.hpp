@@ -117,6 +117,7 @@ struct Scene {
   std::vector<WallSpec> walls;
   double friction = 0;
   double search_margin = 0;
+  double verlet_skin = 0;  // Verlet list skin, in units of the smallest radius (0: search every step)
   SolverSpec solver;
   double dt = 0;
   std::uint64_t steps = 0;
