@@ -21,9 +21,6 @@ void VerletList::build(ContactDetection& detection, const Particles& p, double m
   ref_y_ = p.y;
   ref_z_ = p.z;
   ids_ = p.id;
-  by_id_.resize(p.size());
-  for (std::size_t k = 0; k < p.size(); ++k) by_id_[k] = {p.id[k], std::uint32_t(k)};
-  std::sort(by_id_.begin(), by_id_.end());
   built_ = true;
   ++builds_;
 }
@@ -33,13 +30,25 @@ bool VerletList::follow(const Particles& p) {
   const std::size_t n = p.size();
   if (n != ids_.size() || p.owned != owned_) return built_ = false;
   if (std::equal(ids_.begin(), ids_.end(), p.id.begin())) return true;  // the usual case: nothing moved in memory
-  // A permutation of the same grains? Map every present index to its old one by id.
+  // A permutation of the same grains? Map every present index to its old one by id, through an
+  // open-addressing table of the old ids (a sorted table's binary searches cost three times more).
+  std::size_t cap = 2, bits = 1;
+  while (cap < 2 * n) cap <<= 1, ++bits;
+  constexpr std::uint32_t kEmpty = 0xffffffffu;
+  slot_.assign(cap, kEmpty);
+  const auto home = [&](std::uint64_t id) { return std::size_t((id * 0x9E3779B97F4A7C15ull) >> (64 - bits)); };
+  for (std::size_t old = 0; old < n; ++old) {
+    std::size_t h = home(ids_[old]);
+    while (slot_[h] != kEmpty) h = (h + 1) & (cap - 1);
+    slot_[h] = std::uint32_t(old);
+  }
   new_of_old_.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
-    const auto it = std::lower_bound(by_id_.begin(), by_id_.end(), std::make_pair(p.id[k], std::uint32_t(0)));
-    if (it == by_id_.end() || it->first != p.id[k]) return built_ = false;  // a grain that was not here
-    if ((k < owned_) != (it->second < owned_)) return built_ = false;      // owned became ghost or back
-    new_of_old_[it->second] = std::uint32_t(k);
+    std::size_t h = home(p.id[k]);
+    while (slot_[h] != kEmpty && ids_[slot_[h]] != p.id[k]) h = (h + 1) & (cap - 1);
+    if (slot_[h] == kEmpty) return built_ = false;                           // a grain that was not here
+    if ((k < owned_) != (slot_[h] < owned_)) return built_ = false;         // owned became ghost or back
+    new_of_old_[slot_[h]] = std::uint32_t(k);
   }
   // Equal sizes and unique ids: new_of_old_ is a bijection. Reference positions follow their grains.
   tmp_.resize(n);
@@ -68,7 +77,6 @@ bool VerletList::follow(const Particles& p) {
   start_.swap(start_tmp_);
   partner_.swap(partner_tmp_);
   std::copy(p.id.begin(), p.id.end(), ids_.begin());
-  for (auto& e : by_id_) e.second = new_of_old_[e.second];
   return true;
 }
 

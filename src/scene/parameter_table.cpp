@@ -90,7 +90,8 @@ std::vector<Parameter> build_table() {
        "displacement since the search exceeds the search's margin plus the skin: with a constant margin, a grain "
        "moved more than half the skin), a grain changed rank or ghost layer, or a checkpoint step passed. The "
        "contacts, and so the run, are the same bit for bit as with 0 (series column neighbour_rebuilds counts "
-       "the searches). The periodic extents must hold twice the range 2 r_max + margin + skin."},
+       "the searches), so the key is left out of the physics fingerprint: a restart may change it. The periodic "
+       "extents must hold twice the range 2 r_max + margin + skin."},
       {"solver.tolerance", VT::Real, "1e-5", "-", B::Positive, false,
        "Criterion impulse_change: NLGS stops when the relative impulse change of a sweep (sum of the increments over "
        "sum of the impulses, L1) falls below this."},

@@ -282,6 +282,8 @@ void canonical_lines(const YAML::Node& n, const std::string& path, const std::st
                      std::vector<std::string>& out) {
   // Phase keys drive a run (a restart or a protocol phase may change them), as time does.
   if (!table_path.empty() && is_phase_key(table_path)) return;
+  // The Verlet skin changes when the pairs are searched, not which: the run is the same bit for bit.
+  if (table_path == "contact.verlet_skin") return;
   if (at_default(n, path, table_path)) return;
   if (n.IsMap()) {
     for (const auto& kv : n) {

@@ -100,3 +100,22 @@ def test_repartitioned_pour_with_a_verlet_list_is_the_full_search(wetcd_exe, tmp
     scene.write_text(POUR)
     full, _ = compare_skins(wetcd_exe, 2, scene, 100, [0.4], tmp_path)
     assert full[0]["migrated"][-1] > 0, "no grain changed rank: the rebuild on migration was not exercised"
+
+
+def test_a_restart_may_change_the_skin(wetcd_exe, tmp_path):
+    # contact.verlet_skin is left out of the physics fingerprint (it changes when pairs are
+    # searched, not which): a skin-0 checkpoint continues with a skin, bit for bit as without
+    scene = REPO / "input" / "deposition.yaml"
+    common = ["--set", "output.every=10", "--set", "output.checkpoint_every=10", "--set", "output.snapshot_every=0"]
+    run_on_ranks(wetcd_exe, 1, ["run", scene, "--output", tmp_path / "whole", "--set", "time.steps=20", *common])
+    run_on_ranks(wetcd_exe, 1, ["run", scene, "--output", tmp_path / "split", "--set", "time.steps=10", *common])
+    run_on_ranks(wetcd_exe, 1, ["run", scene, "--output", tmp_path / "split", "--set", "time.steps=20", *common,
+                                "--set", "contact.verlet_skin=0.5",
+                                "--restart", tmp_path / "split" / "checkpoint_00000010.h5"])
+    a = datasets(tmp_path / "whole" / "checkpoint_00000020.h5")
+    b = datasets(tmp_path / "split" / "checkpoint_00000020.h5")
+    assert sorted(a) == sorted(b)
+    for name in a:
+        assert np.array_equal(a[name], b[name]), name
+    rebuilds = read_series(tmp_path / "split")["neighbour_rebuilds"]
+    assert rebuilds[-1] < 10  # the restarted half used the list

@@ -67,9 +67,8 @@ class VerletList {
   std::vector<std::uint32_t> start_, partner_;
   std::vector<double> ref_x_, ref_y_, ref_z_;  // positions at the build, present local order
   std::vector<std::uint64_t> ids_;              // ids in the present local order
-  std::vector<std::pair<std::uint64_t, std::uint32_t>> by_id_;  // (id, present local index), by id
   // work arrays of follow (kept, so that following a permutation allocates nothing)
-  std::vector<std::uint32_t> new_of_old_, fill_, start_tmp_, partner_tmp_;
+  std::vector<std::uint32_t> slot_, new_of_old_, fill_, start_tmp_, partner_tmp_;
   std::vector<double> tmp_;
 };
 
