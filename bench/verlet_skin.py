@@ -4,7 +4,8 @@
 Runs one scene once per skin (one run at a time, one rank), reads profile.json (seconds per
 stage) and series.csv, checks that every physics column of the series is the skin-0 run's bit for
 bit, and prints a markdown table: steps, wall seconds of the stages, seconds per step, the
-neighbour_search stage's seconds and share, the full searches (series column neighbour_rebuilds)
+neighbour_search stage's seconds and share (wall clock, profile.json), the process's CPU seconds (user + sys: on
+a shared machine the wall clock also counts the waits for a core), the full searches (series column neighbour_rebuilds)
 and the mean steps between them.
 
     .venv/bin/python bench/verlet_skin.py input/deposition.yaml --steps 400 --skins 0,0.2,0.5
@@ -20,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import resource
 import subprocess
 import sys
 import time
@@ -56,8 +58,11 @@ def main() -> int:
         if a.restart:
             cmd += ["--restart", a.restart]
         t0 = time.monotonic()
+        c0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
         elapsed = time.monotonic() - t0
+        c1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu = (c1.ru_utime - c0.ru_utime) + (c1.ru_stime - c0.ru_stime)
         prof = json.loads((out / "profile.json").read_text())
         series = read_series(out)
         if reference is None:
@@ -68,13 +73,13 @@ def main() -> int:
         search = prof["stages"].get("neighbour_search", 0.0)
         rebuilds = int(series["neighbour_rebuilds"][1:].sum())
         rows.append((skin, steps, elapsed, stages, stages / steps, search, search / stages, search / steps, rebuilds,
-                     steps / max(rebuilds, 1), prof["stages"].get("contact_solve", 0.0), same))
+                     steps / max(rebuilds, 1), prof["stages"].get("contact_solve", 0.0), same, cpu))
         print(f"skin {skin}: done in {elapsed:.1f} s", file=sys.stderr, flush=True)
-    print("| skin (r_min) | steps | process s | stages s | s / step | neighbour_search s | share | ms / step "
+    print("| skin (r_min) | steps | process s | process CPU s | stages s | s / step | neighbour_search s | share | ms / step "
           "| full searches | steps per search | contact_solve s | same run as skin 0 |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
-        print(f"| {r[0]} | {r[1]} | {r[2]:.1f} | {r[3]:.2f} | {r[4]:.4f} | {r[5]:.2f} | {100 * r[6]:.1f} % | "
+        print(f"| {r[0]} | {r[1]} | {r[2]:.1f} | {r[12]:.1f} | {r[3]:.2f} | {r[4]:.4f} | {r[5]:.2f} | {100 * r[6]:.1f} % | "
               f"{1000 * r[7]:.2f} | {r[8]} | {r[9]:.1f} | {r[10]:.2f} | {'yes' if r[11] else 'NO'} |")
     return 0 if all(r[11] for r in rows) else 1
 
