@@ -116,7 +116,7 @@ def test_triaxial_protocol_equals_its_phases_by_hand(wetcd_exe, triaxial_protoco
         for column in p:
             if column in IGNORED_COLUMNS | {"phase", "axial_strain", "volumetric_strain"}:
                 continue
-            if column == "capped_steps" and int(step) == e0:
+            if column in ("capped_steps", "neighbour_rebuilds") and int(step) == e0:
                 continue  # counted since the previous row: the by-hand run has one at e0 - 1 that the protocol's has not
             assert p[column][k] == h[column][rows[int(step)]], (int(step), column)
         compared += 1
