@@ -53,10 +53,11 @@ def cpu_model():
 
 
 # Left out of the series hash: wall_seconds (a clock), and the columns added on 2026-12-20 (issue 16:
-# the stopping criterion), so that the reference recorded before them still checks every older column.
-# Likewise the dt bound's columns (issue 16: presets), step_displacement and displacement_exceeded.
+# the stopping criterion) and 2026-12-21 (issue 16: the dt bound's step_displacement and
+# displacement_exceeded; issue 15: neighbour_rebuilds, the Verlet list), so that the reference
+# recorded before them still checks every older column.
 UNHASHED_COLUMNS = {"wall_seconds", "constraint_violation", "capped_steps", "step_displacement",
-                    "displacement_exceeded"}
+                    "displacement_exceeded", "neighbour_rebuilds"}
 
 
 def series_hash(path):

@@ -318,7 +318,8 @@ std::unique_ptr<io::SeriesWriter> Simulation::begin_output() {
     }
   }
   const std::vector<double> first_row = series_row(0.0);
-  if (!continue_series) state_.capped_steps = state_.displacement_exceeded = 0;  // a series' first row is a row: the counts start there
+  if (!continue_series)  // a series' first row is a row: the counts start there
+    state_.capped_steps = state_.displacement_exceeded = state_.neighbour_rebuilds = 0;
   if (rank_ == 0) {
     if (!continue_series) series->append(first_row);
     const std::string path = (fs::path(dir) / "scene.resolved.yaml").string();
@@ -340,7 +341,7 @@ void Simulation::write_due_output(io::SeriesWriter* series, bool phase_end) {
     const std::vector<double> row = series_row(t);
     if (rank_ == 0) series->append(row);
     progress_line(row, t, s - last_row_step_);
-    state_.capped_steps = state_.displacement_exceeded = 0;  // the counts go from row to row
+    state_.capped_steps = state_.displacement_exceeded = state_.neighbour_rebuilds = 0;  // the counts go from row to row
     last_row_step_ = s;
   }
   if ((out.snapshot_every && s % out.snapshot_every == 0) || last) write_snapshot();

@@ -29,6 +29,9 @@ struct StateRecord {
   // The same for the steps that moved a grain further than time.max_step_displacement
   // (SimulationState::displacement_exceeded); 0 from an older file.
   std::uint64_t displacement_exceeded = 0;
+  // Full neighbour searches since the last series row (SimulationState::neighbour_rebuilds), the
+  // same way; 0 from an older file.
+  std::uint64_t neighbour_rebuilds = 0;
 
   // /particles, N rows, ascending id
   std::vector<std::uint64_t> id;
