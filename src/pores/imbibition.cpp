@@ -25,6 +25,9 @@ constexpr double kRefillMargin = 0.02;
 // Passes of the filling cells' active set in which a freed cell may be held at its bound again;
 // after them cells are only freed, so the set settles.
 constexpr int kFreeBoundPasses = 50;
+// Layers of Empty cells around the liquid that the reuse path keeps as (decoupled) rows: the front
+// may advance by as many cells before the pattern, and with it the AMG hierarchy, changes.
+constexpr int kRowMargin = 2;
 }  // namespace
 
 PressureImbibition::PressureImbibition(PoreNetwork network, const ImbibitionParameters& params,
@@ -40,6 +43,7 @@ void PressureImbibition::prepare_network() {
   // Everything the model derives from the network's geometry: conductances, d1 radii, the
   // hydrostatic reference. Called again whenever the grains (and so the network) move.
   const std::size_t nf = net_.faces();
+  row_index_.clear();  // the reuse path's rows are chosen again on this network
   double rmax = 0;
   for (double r : net_.vradius) rmax = std::max(rmax, r);
   point_radius_ = 1e-9 * rmax;
@@ -309,63 +313,14 @@ void PressureImbibition::solve_pressures(double dt) {
     filling_bound_[c] = !(pressure_[c] < bound_pressure_[c]);
     if (filling_bound_[c]) pressure_[c] = bound_pressure_[c];
   }
-  const int rank = comm_.rank(), size = comm_.size();
   // once cells are only freed, each pass frees one at least: this many passes always suffice
   const std::size_t max_passes = kFreeBoundPasses + filling + 1;
   for (std::size_t pass = 0; pass < max_passes; ++pass) {
     select_unknowns();
-    const std::int64_t n = std::int64_t(unknown_cell_.size());
-    const std::int64_t begin = n * rank / size, end = n * (rank + 1) / size;
-    couplings_.clear();
-    sources_.assign(std::size_t(end - begin), 0.0);
-    for (std::int64_t u = begin; u < end; ++u) {
-      const std::size_t c = unknown_cell_[std::size_t(u)];
-      for (std::uint32_t f : net_.cell_face[c]) {
-        const auto fc = net_.face_cell[f];
-        const std::int64_t other = fc[0] == std::int64_t(c) ? fc[1] : fc[0];
-        if (other == kNoCell || g_[f] == 0 || !flows(std::size_t(other))) continue;
-        Coupling k;
-        k.row = u;
-        k.g = g_[f];
-        k.col = unknown_index_[std::size_t(other)];
-        if (k.col < 0) k.dirichlet_pressure = pressure_[std::size_t(other)] - potential_offset(std::size_t(other));
-        couplings_.push_back(k);
-      }
-      if (capacity_[c] > 0) {
-        Coupling k;
-        k.row = u;
-        k.g = capacity_[c] / dt;
-        k.dirichlet_pressure = pressure_[c] - potential_offset(c);
-        couplings_.push_back(k);
-      } else if (state_[c] == PoreState::Saturated) {
-        sources_[std::size_t(u - begin)] = (content_[c] - net_.pore_volume[c]) / dt;
-      }  // a freed Filling cell: zero net inflow
-    }
-    // With no unknowns (every liquid cell a Dirichlet value) there is nothing to solve, but the
-    // filling cells' bounds are still checked: one at its bound may face only lower potentials.
-    if (n > 0) {
-      phi_owned_.resize(std::size_t(end - begin));
-      for (std::int64_t u = begin; u < end; ++u) {
-        const std::size_t c = unknown_cell_[std::size_t(u)];
-        phi_owned_[std::size_t(u - begin)] = pressure_[c] - potential_offset(c);
-      }
-      system_->assemble(begin, end - begin, couplings_, sources_);
-      const PressureSolveResult res = system_->solve(phi_owned_);
-      report_.pressure_iterations += res.iterations;
-      // every rank needs every unknown (the network is replicated)
-      counts_.assign(size, 0);
-      displs_.assign(size, 0);
-      for (int r = 0; r < size; ++r) {
-        const std::int64_t b = n * r / size, e = n * (r + 1) / size;
-        counts_[r] = int(e - b), displs_[r] = int(b);
-      }
-      phi_all_.resize(std::size_t(n));
-      comm_.all_gather(phi_owned_, phi_all_, counts_, displs_);
-      for (std::int64_t u = 0; u < n; ++u) {
-        const std::size_t c = unknown_cell_[std::size_t(u)];
-        pressure_[c] = phi_all_[std::size_t(u)] + potential_offset(c);
-      }
-    }
+    if (system_->preconditioner_reuse() > 0)
+      solve_all_rows(dt);
+    else
+      solve_unknowns(dt);
     bool changed = false;
     for (std::size_t c = 0; c < nc; ++c) {
       if (state_[c] != PoreState::Filling || sits_out_[c]) continue;
@@ -389,6 +344,161 @@ void PressureImbibition::solve_pressures(double dt) {
   }
   throw RuntimeFailure("pressure model: the filling pores' active set did not settle in " + std::to_string(max_passes) +
                        " passes");
+}
+
+void PressureImbibition::solve_unknowns(double dt) {
+  const int rank = comm_.rank(), size = comm_.size();
+  const std::int64_t n = std::int64_t(unknown_cell_.size());
+  const std::int64_t begin = n * rank / size, end = n * (rank + 1) / size;
+  couplings_.clear();
+  sources_.assign(std::size_t(end - begin), 0.0);
+  for (std::int64_t u = begin; u < end; ++u) {
+    const std::size_t c = unknown_cell_[std::size_t(u)];
+    for (std::uint32_t f : net_.cell_face[c]) {
+      const auto fc = net_.face_cell[f];
+      const std::int64_t other = fc[0] == std::int64_t(c) ? fc[1] : fc[0];
+      if (other == kNoCell || g_[f] == 0 || !flows(std::size_t(other))) continue;
+      Coupling k;
+      k.row = u;
+      k.g = g_[f];
+      k.col = unknown_index_[std::size_t(other)];
+      if (k.col < 0) k.dirichlet_pressure = pressure_[std::size_t(other)] - potential_offset(std::size_t(other));
+      couplings_.push_back(k);
+    }
+    if (capacity_[c] > 0) {
+      Coupling k;
+      k.row = u;
+      k.g = capacity_[c] / dt;
+      k.dirichlet_pressure = pressure_[c] - potential_offset(c);
+      couplings_.push_back(k);
+    } else if (state_[c] == PoreState::Saturated) {
+      sources_[std::size_t(u - begin)] = (content_[c] - net_.pore_volume[c]) / dt;
+    }  // a freed Filling cell: zero net inflow
+  }
+  // With no unknowns (every liquid cell a Dirichlet value) there is nothing to solve, but the
+  // filling cells' bounds are still checked: one at its bound may face only lower potentials.
+  if (n > 0) {
+    phi_owned_.resize(std::size_t(end - begin));
+    for (std::int64_t u = begin; u < end; ++u) {
+      const std::size_t c = unknown_cell_[std::size_t(u)];
+      phi_owned_[std::size_t(u - begin)] = pressure_[c] - potential_offset(c);
+    }
+    system_->assemble(begin, end - begin, couplings_, sources_);
+    const PressureSolveResult res = system_->solve(phi_owned_);
+    count_solve(res);
+    // every rank needs every unknown (the network is replicated)
+    counts_.assign(size, 0);
+    displs_.assign(size, 0);
+    for (int r = 0; r < size; ++r) {
+      const std::int64_t b = n * r / size, e = n * (r + 1) / size;
+      counts_[r] = int(e - b), displs_[r] = int(b);
+    }
+    phi_all_.resize(std::size_t(n));
+    comm_.all_gather(phi_owned_, phi_all_, counts_, displs_);
+    for (std::int64_t u = 0; u < n; ++u) {
+      const std::size_t c = unknown_cell_[std::size_t(u)];
+      pressure_[c] = phi_all_[std::size_t(u)] + potential_offset(c);
+    }
+  }
+}
+
+void PressureImbibition::count_solve(const PressureSolveResult& res) {
+  report_.pressure_iterations += res.iterations;
+  ++report_.pressure_solves;
+  ++report_.solves;
+  report_.preconditioner_setups += res.preconditioner_built;
+}
+
+void PressureImbibition::select_rows() {
+  // The reuse path's rows: every liquid (non-entry) cell and kRowMargin layers of Empty cells
+  // around them, in cell order. Kept while every liquid cell has a row, so that the fills of a
+  // few steps' front advance leave the pattern (and the kept AMG hierarchy) alone.
+  const std::size_t nc = net_.cells();
+  auto liquid = [&](std::size_t c) { return state_[c] == PoreState::Saturated || state_[c] == PoreState::Filling; };
+  bool complete = row_index_.size() == nc;
+  for (std::size_t c = 0; c < nc && complete; ++c) complete = !liquid(c) || row_index_[c] >= 0;
+  if (complete) return;
+  std::vector<char> take(nc, 0);
+  queue_.clear();
+  for (std::size_t c = 0; c < nc; ++c)
+    if (liquid(c)) take[c] = 1, queue_.push_back(std::uint32_t(c));
+  std::size_t layer_begin = 0;
+  for (int layer = 0; layer < kRowMargin; ++layer) {
+    const std::size_t layer_end = queue_.size();
+    for (std::size_t q = layer_begin; q < layer_end; ++q)
+      for (int k = 0; k < 4; ++k) {
+        const std::int64_t o = neighbour(queue_[q], k);
+        if (o == kNoCell || take[std::size_t(o)] || state_[std::size_t(o)] != PoreState::Empty) continue;
+        take[std::size_t(o)] = 1;
+        queue_.push_back(std::uint32_t(o));
+      }
+    layer_begin = layer_end;
+  }
+  row_index_.assign(nc, -1);
+  row_cell_.clear();
+  for (std::size_t c = 0; c < nc; ++c)
+    if (take[c]) row_index_[c] = std::int64_t(row_cell_.size()), row_cell_.push_back(std::uint32_t(c));
+}
+
+void PressureImbibition::solve_all_rows(double dt) {
+  // The system of solve_unknowns() on the rows of select_rows(): an unknown's row is the same
+  // (its couplings to rows that are no unknown this pass are structural zeros, their values go to
+  // the right-hand side as before), every other row is decoupled, d x = 0 with d its cells'
+  // conductance sum. The unknowns' solution is the same; the pattern depends only on the rows.
+  // Their right-hand side and guess are 0, so that ||b|| (the stopping test's reference) is the
+  // unknowns' alone.
+  if (unknown_cell_.empty()) return;  // nothing to solve (the bounds are still checked)
+  select_rows();
+  const int rank = comm_.rank(), size = comm_.size();
+  const std::int64_t n = std::int64_t(row_cell_.size());
+  const std::int64_t begin = n * rank / size, end = n * (rank + 1) / size;
+  couplings_.clear();
+  sources_.assign(std::size_t(end - begin), 0.0);
+  phi_owned_.assign(std::size_t(end - begin), 0.0);
+  for (std::int64_t u = begin; u < end; ++u) {
+    const std::size_t c = row_cell_[std::size_t(u)];
+    const bool unknown = unknown_index_[c] >= 0;
+    double scale = 0;
+    for (std::uint32_t f : net_.cell_face[c]) {
+      const auto fc = net_.face_cell[f];
+      const std::int64_t other = fc[0] == std::int64_t(c) ? fc[1] : fc[0];
+      if (other == kNoCell || std::size_t(other) == c) continue;
+      scale += g_[f];
+      const std::int64_t col = row_index_[std::size_t(other)];
+      const bool flow = unknown && g_[f] > 0 && flows(std::size_t(other));
+      if (flow && unknown_index_[std::size_t(other)] >= 0) {
+        couplings_.push_back({u, col, g_[f], 0.0});
+        continue;
+      }
+      if (col >= 0) couplings_.push_back({u, col, 0.0, 0.0});
+      if (flow)
+        couplings_.push_back(
+            {u, kDirichletNeighbour, g_[f], pressure_[std::size_t(other)] - potential_offset(std::size_t(other))});
+    }
+    if (!unknown) {
+      couplings_.push_back({u, kDirichletNeighbour, scale > 0 ? scale : 1.0, 0.0});
+      continue;
+    }
+    phi_owned_[std::size_t(u - begin)] = pressure_[c] - potential_offset(c);
+    if (capacity_[c] > 0)
+      couplings_.push_back({u, kDirichletNeighbour, capacity_[c] / dt, pressure_[c] - potential_offset(c)});
+    else if (state_[c] == PoreState::Saturated)
+      sources_[std::size_t(u - begin)] = (content_[c] - net_.pore_volume[c]) / dt;
+  }
+  system_->assemble(begin, end - begin, couplings_, sources_);
+  count_solve(system_->solve(phi_owned_));
+  counts_.assign(size, 0);
+  displs_.assign(size, 0);
+  for (int r = 0; r < size; ++r) {
+    const std::int64_t b = n * r / size, e = n * (r + 1) / size;
+    counts_[r] = int(e - b), displs_[r] = int(b);
+  }
+  phi_all_.resize(std::size_t(n));
+  comm_.all_gather(phi_owned_, phi_all_, counts_, displs_);
+  for (std::int64_t u = 0; u < n; ++u) {
+    const std::size_t c = row_cell_[std::size_t(u)];
+    if (unknown_index_[c] >= 0) pressure_[c] = phi_all_[std::size_t(u)] + potential_offset(c);
+  }
 }
 
 double PressureImbibition::compute_fluxes(double dt) {
@@ -546,6 +656,7 @@ void PressureImbibition::step(double dt) {
   // Events first (they change which cells are unknowns), then one linearly implicit solve:
   // the front cells' menisci enter as capacitances, so the step is stable for any dt.
   report_.pressure_iterations = 0;
+  report_.pressure_solves = 0;
   report_.substeps = 0;
   try {
     // Substeps: a substep in which some cell would gain or lose more than a quarter of its pore
@@ -555,10 +666,15 @@ void PressureImbibition::step(double dt) {
     // one may grow again by up to 2.
     const double h_min = dt * 0x1p-12;
     double left = dt, h = dt;
+    // update_fronts() is idempotent while no cell changes between Empty and liquid and no content
+    // changes, so it is left out where it just ran: at the start of a substep after the first (the
+    // previous one ended with it) and after an instability pass that filled nothing. The results
+    // are the same bit for bit.
+    bool fronts_current = false;
     while (left > 0) {
-      update_fronts();
+      if (!fronts_current) update_fronts();
       fire_instabilities();
-      update_fronts();
+      if (!to_fill_.empty()) update_fronts();
       h = std::min(h, left);
       if (left - h < 1e-3 * h) h = left;  // no sliver of a substep at the end
       double worst = 0;
@@ -572,6 +688,7 @@ void PressureImbibition::step(double dt) {
       }
       move_fluxes();
       update_fronts();
+      fronts_current = true;
       left = h == left ? 0.0 : left - h;
       ++report_.substeps;
       h *= worst > 0 ? std::clamp(0.9 * kMaxContentChange / worst, 1.0, 2.0) : 2.0;

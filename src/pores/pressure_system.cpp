@@ -78,8 +78,18 @@ PressureSystem::PressureSystem(const parallel::Communicator& comm, std::string o
   PetscInitialized(&up);
   if (!up) throw RuntimeFailure("PressureSystem needs PETSc to be initialised");
   if (!(relative_tolerance > 0 && relative_tolerance < 1)) throw InputError("pressure system: rtol must lie in (0, 1)");
+  // The reuse policy's bound from the options database (docs/PRESSURE_SOLVER.md); 0: none.
+  PetscInt bound = 0;
+  PetscBool given = PETSC_FALSE;
+  WETCD_PETSC(PetscOptionsGetInt(nullptr, prefix_.c_str(), "-reuse_iterations", &bound, &given));
+  if (given) set_preconditioner_reuse(int(bound));
   setup_stage_ = log_stage("Pressure setup");
   solve_stage_ = log_stage("Pressure solve");
+}
+
+void PressureSystem::set_preconditioner_reuse(int rebuild_iterations) {
+  if (rebuild_iterations < 0) throw InputError("pressure system: the preconditioner rebuild bound must be >= 0");
+  reuse_bound_ = rebuild_iterations;
 }
 
 void PressureSystem::set_relative_tolerance(double rtol) {
@@ -124,9 +134,12 @@ void PressureSystem::assemble(std::int64_t row_begin, std::int64_t n_owned, std:
         error = "coupling of row " + std::to_string(c.row) + " to invalid column " + std::to_string(c.col);
         break;
       }
-      if (!(c.g > 0) || !std::isfinite(c.g) || (c.col == kDirichletNeighbour && !std::isfinite(c.dirichlet_pressure))) {
+      // g = 0 to an unknown is a structural entry (kept in the pattern); to a Dirichlet value it
+      // would only hide a caller's mistake
+      const bool g_ok = c.g > 0 || (c.g == 0 && c.col != kDirichletNeighbour);
+      if (!g_ok || !std::isfinite(c.g) || (c.col == kDirichletNeighbour && !std::isfinite(c.dirichlet_pressure))) {
         error = "coupling of row " + std::to_string(c.row) + " has conductance " + std::to_string(c.g) +
-                " (must be positive and finite) or a non-finite Dirichlet pressure";
+                " (must be positive and finite, or 0 for a structural entry) or a non-finite Dirichlet pressure";
         break;
       }
       ++bucket_start_[std::size_t(c.row - row_begin) + 1];
@@ -193,9 +206,17 @@ void PressureSystem::assemble(std::int64_t row_begin, std::int64_t n_owned, std:
   pattern_reused_ = comm_.all(same);
   if (!pattern_reused_) rebuild(row_begin, n_owned);
   insert_values();
-  // Tells the KSP that the operator changed, so that the next KSPSetUp rebuilds the
-  // preconditioner from the new values (PCSetUp sees SAME_NONZERO_PATTERN).
-  if (pattern_reused_) WETCD_PETSC(KSPSetOperators(ksp_.get(), matrix_.get(), matrix_.get()));
+  if (pattern_reused_) {
+    // Under the reuse policy the preconditioner built for earlier values is kept (PCSetUp then
+    // leaves it alone), unless the last solve with a kept one needed too many iterations.
+    const bool keep = reuse_bound_ > 0 && pc_built_ && !rebuild_next_;
+    WETCD_PETSC(KSPSetReusePreconditioner(ksp_.get(), keep ? PETSC_TRUE : PETSC_FALSE));
+    // Tells the KSP that the operator changed, so that the next KSPSetUp rebuilds the
+    // preconditioner from the new values (PCSetUp sees SAME_NONZERO_PATTERN) where it is not kept.
+    WETCD_PETSC(KSPSetOperators(ksp_.get(), matrix_.get(), matrix_.get()));
+    reusing_ = keep;
+    setup_pending_ = !keep;
+  }
   assemble_seconds_ = seconds_since(t0);
 }
 
@@ -205,6 +226,10 @@ void PressureSystem::rebuild(std::int64_t row_begin, std::int64_t n_owned) {
   rhs_vec_.reset();
   solution_.reset();
   matrix_.reset();
+  pc_built_ = false;
+  reusing_ = false;
+  rebuild_next_ = false;
+  setup_pending_ = true;
   row_begin_ = row_begin;
   owned_rows_ = n_owned;
   global_rows_ = std::int64_t(comm_.sum(std::uint64_t(n_owned)));
@@ -300,30 +325,55 @@ PressureSolveResult PressureSystem::solve(std::span<double> pressures_owned) {
   result.assemble_seconds = assemble_seconds_;
   result.pattern_reused = pattern_reused_;
   Vec x = solution_.get(), b = rhs_vec_.get(), r = residual_.get();
-  PetscScalar* xs = nullptr;
-  WETCD_PETSC(VecGetArray(x, &xs));
-  std::copy(pressures_owned.begin(), pressures_owned.end(), xs);
-  WETCD_PETSC(VecRestoreArray(x, &xs));
-
   auto t0 = std::chrono::steady_clock::now();
   double cpu0 = process_cpu_seconds();
-  {
-    const StageScope stage(setup_stage_);
-    WETCD_PETSC(KSPSetUp(ksp_.get()));
-  }
-  result.setup_seconds = seconds_since(t0);
-  result.setup_cpu_seconds = process_cpu_seconds() - cpu0;
+  for (int attempt = 0;; ++attempt) {
+    PetscScalar* xs = nullptr;
+    WETCD_PETSC(VecGetArray(x, &xs));
+    std::copy(pressures_owned.begin(), pressures_owned.end(), xs);
+    WETCD_PETSC(VecRestoreArray(x, &xs));
 
+    t0 = std::chrono::steady_clock::now();
+    cpu0 = process_cpu_seconds();
+    {
+      const StageScope stage(setup_stage_);
+      WETCD_PETSC(KSPSetUp(ksp_.get()));
+    }
+    result.setup_seconds += seconds_since(t0);
+    result.setup_cpu_seconds += process_cpu_seconds() - cpu0;
+    if (setup_pending_) {
+      ++setups_;
+      result.preconditioner_built = true;
+      setup_pending_ = false;
+      pc_built_ = true;
+      rebuild_next_ = false;
+    }
+    result.preconditioner_reused = reusing_;
+
+    const StageScope stage(solve_stage_);
+    t0 = std::chrono::steady_clock::now();
+    cpu0 = process_cpu_seconds();
+    WETCD_PETSC(KSPSolve(ksp_.get(), b, x));
+    result.solve_seconds += seconds_since(t0);
+    result.solve_cpu_seconds += process_cpu_seconds() - cpu0;
+    KSPConvergedReason reason = KSP_CONVERGED_ITERATING;
+    WETCD_PETSC(KSPGetConvergedReason(ksp_.get(), &reason));
+    if (reason >= 0 || !reusing_ || attempt > 0) break;
+    // A kept preconditioner that does not converge for these values: build one for them and
+    // solve again from the caller's guess (the next assemble() may keep that one again).
+    WETCD_PETSC(KSPSetReusePreconditioner(ksp_.get(), PETSC_FALSE));
+    WETCD_PETSC(KSPSetOperators(ksp_.get(), matrix_.get(), matrix_.get()));
+    reusing_ = false;
+    setup_pending_ = true;
+  }
   const StageScope stage(solve_stage_);
-  t0 = std::chrono::steady_clock::now();
-  cpu0 = process_cpu_seconds();
-  WETCD_PETSC(KSPSolve(ksp_.get(), b, x));
-  result.solve_seconds = seconds_since(t0);
-  result.solve_cpu_seconds = process_cpu_seconds() - cpu0;
   PetscInt iterations = 0;
   WETCD_PETSC(KSPGetIterationNumber(ksp_.get(), &iterations));
   WETCD_PETSC(KSPGetConvergedReason(ksp_.get(), &result.reason));
   result.iterations = int(iterations);
+  // The rebuild policy: a kept preconditioner that needed more than the bound is replaced at the
+  // next solve (one for the present values converges in the fresh count again).
+  if (reusing_ && result.iterations > reuse_bound_) rebuild_next_ = true;
   // The true residual, not the solver's recurrence: what the caller's fluxes will balance to.
   WETCD_PETSC(MatMult(matrix_.get(), x, r));
   WETCD_PETSC(VecAYPX(r, -1.0, b));

@@ -318,3 +318,40 @@ def test_restart_continues_bitwise_and_two_ranks_agree(tmp_path, run_wetcd, wetc
           f"{s_two['saturated_pores'][-1]:.0f}, max relative liquid volume difference {rel:.2e}")
     assert np.array_equal(s_two["saturated_pores"], s_full["saturated_pores"])
     assert rel < 1e-8
+
+
+def log_view_count(stdout, event):
+    """Calls of a PETSc event summed over the stages of a -log_view table."""
+    counts = [int(f[1]) for f in (line.split() for line in stdout.splitlines())
+              if len(f) > 2 and f[0] == event and f[1].isdigit()]
+    assert counts, f"{event} not in the -log_view output"
+    return sum(counts)
+
+
+def test_kept_amg_hierarchy_gives_the_same_imbibition(tmp_path, run_wetcd):
+    """-pressure_reuse_iterations (docs/PRESSURE_SOLVER.md): one AMG hierarchy kept across the
+    filling pores' active-set passes, the substeps and the steps gives the fresh setups' fills,
+    front and liquid within the solver tolerance, the liquid balance to round-off, and far fewer
+    setups than solves."""
+    scene, _ = imbibition_scene(tmp_path / "k.yaml", "kept", steps=40, every=10,
+                                extra_liquid=", pressure_tolerance: 1e-14")
+    scene.write_text(scene.read_text().replace("time: {dt: 1,", "time: {dt: 5,"))
+    out_fresh = run_ok(run_wetcd, ["run", scene, "--output", tmp_path / "fresh", "-log_view"])
+    out_kept = run_ok(run_wetcd, ["run", scene, "--output", tmp_path / "kept", "-log_view",
+                                  "-pressure_reuse_iterations", "30"])
+    fresh, kept = read_series(tmp_path / "fresh" / "series.csv"), read_series(tmp_path / "kept" / "series.csv")
+    solves = log_view_count(out_kept, "KSPSolve")
+    setups_fresh, setups_kept = log_view_count(out_fresh, "PCSetUp"), log_view_count(out_kept, "PCSetUp")
+    rel = np.max(np.abs(kept["liquid_volume"] - fresh["liquid_volume"])) / np.max(fresh["liquid_volume"])
+    balance = np.max(np.abs(kept["liquid_volume"] - kept["reservoir_inflow"])) / np.max(kept["reservoir_inflow"])
+    dz = np.max(np.abs(kept["front_height"] - fresh["front_height"]))
+    print(f"kept vs fresh over 40 steps: saturated {kept['saturated_pores'][-1]:.0f} vs "
+          f"{fresh['saturated_pores'][-1]:.0f}, liquid volume {rel:.2e}, front {dz:.2e}, balance {balance:.2e}; "
+          f"AMG setups {setups_kept} (fresh: {setups_fresh}) for {solves} solves")
+    assert np.array_equal(kept["saturated_pores"], fresh["saturated_pores"])
+    assert np.array_equal(kept["pores_drained"], fresh["pores_drained"])
+    assert rel < 1e-8
+    assert dz < 1e-8
+    assert balance < 1e-12
+    assert setups_fresh >= solves
+    assert setups_kept < solves / 3

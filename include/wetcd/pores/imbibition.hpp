@@ -61,6 +61,8 @@ struct ImbibitionParameters {
 struct ImbibitionReport {
   int substeps = 0;             // of the last step
   int pressure_iterations = 0;  // summed over the last step's solves
+  int pressure_solves = 0;      // of the last step
+  std::uint64_t solves = 0, preconditioner_setups = 0;  // this run
   std::uint64_t filled = 0, drained = 0;  // this run
   std::uint64_t rebuilds = 0;             // networks adopted after the grains moved, this run
 };
@@ -94,6 +96,12 @@ class PressureImbibition {
   std::uint64_t saturated_pores() const;  // Saturated + Filling (non-reservoir)
   double front_height() const;            // mean z of the front cells' centres
   const ImbibitionReport& report() const { return report_; }
+  // The pressure solves' preconditioner policy (PressureSystem::set_preconditioner_reuse; from
+  // -pressure_reuse_iterations by default). With N > 0 the system's rows are the liquid cells and
+  // two layers of empty ones, the cells that are no unknown of a pass held as decoupled rows, so
+  // that the pattern, and with it the AMG hierarchy, survives the active set's passes, substeps
+  // and steps; the pressures agree with the N = 0 path within the solver tolerance.
+  void set_preconditioner_reuse(int rebuild_iterations) { system_->set_preconditioner_reuse(rebuild_iterations); }
   // Throats whose cell centres (nearly) coincide, given the centroid path length instead.
   std::uint64_t short_throats() const { return short_throats_; }
   // Throats closed by overlapping grains (no flow through them).
@@ -146,6 +154,10 @@ class PressureImbibition {
   double capacitance(std::size_t c) const;  // dV/dp of a front cell's menisci
   void solve_pressures(double dt);
   void select_unknowns();
+  void select_rows();  // the reuse path's rows: liquid cells and kRowMargin layers of empty ones
+  void solve_unknowns(double dt);   // one pass's system on the unknowns alone
+  void solve_all_rows(double dt);   // ... on the rows of select_rows()
+  void count_solve(const PressureSolveResult& res);
   double compute_fluxes(double dt);  // into delta_; largest relative content change
   void move_fluxes();                // commits delta_
   void update_fronts();
@@ -167,7 +179,8 @@ class PressureImbibition {
   std::size_t grains_ = 0;
   std::unique_ptr<PressureSystem> system_;
   // scratch of the linear system, reused
-  std::vector<std::int64_t> unknown_index_;
+  std::vector<std::int64_t> unknown_index_, row_index_;
+  std::vector<std::uint32_t> row_cell_;
   std::vector<std::uint32_t> unknown_cell_, to_fill_;
   std::vector<Coupling> couplings_;
   std::vector<double> phi_owned_, phi_all_, capacity_, sources_;

@@ -54,6 +54,10 @@ struct PressureSolveResult {
   double setup_cpu_seconds = 0;
   double solve_cpu_seconds = 0;
   bool pattern_reused = false;  // the last assemble() kept the matrix and solver objects
+  // This solve used a preconditioner built for earlier matrix values (set_preconditioner_reuse);
+  // false when it was built for this matrix (at this solve or at an earlier one on it).
+  bool preconditioner_reused = false;
+  bool preconditioner_built = false;  // KSPSetUp built the preconditioner during this solve
 };
 
 // --- the system ------------------------------------------------------------------------------
@@ -73,6 +77,18 @@ class PressureSystem {
   // unless the options database sets -<prefix>ksp_rtol.
   void set_relative_tolerance(double rtol);
 
+  // Preconditioner reuse (docs/PRESSURE_SOLVER.md). 0 (the default): every solve after an
+  // assemble() builds the preconditioner (AMG hierarchy) from the new values. N > 0: an
+  // assemble() that keeps the nonzero pattern also keeps the preconditioner built for earlier
+  // values, and CG solves the new matrix with it (to the same tolerance); after a solve with such
+  // a preconditioner that took more than N iterations, the next solve builds it anew, and a solve
+  // with it that does not converge is repeated at once with a new one. Takes effect at the next
+  // assemble().
+  void set_preconditioner_reuse(int rebuild_iterations);
+  int preconditioner_reuse() const { return reuse_bound_; }
+  // Preconditioner constructions (KSPSetUp that built one) since this system was made.
+  std::uint64_t preconditioner_setups() const { return setups_; }
+
   // Collective. This rank owns the unknowns [row_begin, row_begin + n_owned); the ranges of the
   // ranks are contiguous in rank order and start at 0. Every coupling has row in the owned range.
   // `sources` is empty or has n_owned entries: volume per time injected into the cell (s_i > 0
@@ -80,6 +96,9 @@ class PressureSystem {
   // every other rank's nonzero pattern is unchanged, rebuilds both (and rereads the options)
   // otherwise. Throws InputError (on every rank) for a coupling out of range, a non-positive or
   // non-finite conductance or source, an owned row without couplings, or non-contiguous ranges.
+  // A coupling to an unknown with g = 0 is a structural entry: it holds its place in the
+  // pattern (value 0), so that a caller whose set of active couplings changes can keep the
+  // pattern, and with it a reused preconditioner.
   // After a throw the system keeps its previous assembly.
   void assemble(std::int64_t row_begin, std::int64_t n_owned, std::span<const Coupling> couplings,
                 std::span<const double> sources = {});
@@ -114,6 +133,12 @@ class PressureSystem {
 
   double assemble_seconds_ = 0;
   bool pattern_reused_ = false;
+  int reuse_bound_ = 0;
+  bool setup_pending_ = false;   // the next KSPSetUp builds the preconditioner
+  bool pc_built_ = false;        // the present KSP has built one
+  bool reusing_ = false;         // the operator changed since the preconditioner was built
+  bool rebuild_next_ = false;    // a reused preconditioner needed more than reuse_bound_ iterations
+  std::uint64_t setups_ = 0;
   OwnedMat matrix_;
   OwnedVec solution_, rhs_vec_, residual_;
   OwnedKsp ksp_;

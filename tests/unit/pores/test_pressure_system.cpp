@@ -394,6 +394,71 @@ TEST(PressureSystem, PartitionAndNumberingIndependent) {
   EXPECT_LT(max_over_ranks(dev) / scale, 1e-8);
 }
 
+// (7) Preconditioner reuse: a hierarchy kept from other values solves the new matrix to the same
+// tolerance (against LDL^T and a fresh setup); a structural entry (g = 0) keeps the pattern and
+// acts as a missing throat; the rebuild policy builds anew after a solve above the bound.
+TEST(PressureSystem, ReusedPreconditionerMatchesFreshSetupAndRebuildsPastBound) {
+  ensure_petsc();
+  Graph g = random_graph(2000, 14);
+  const Slice s = slice_of(g.nodes, MPI_COMM_WORLD);
+  PressureSystem system(wetcd::parallel::Communicator(MPI_COMM_WORLD));
+  system.set_preconditioner_reuse(1000);
+  system.assemble(s.begin, s.count, couplings_of(g, s));
+  std::vector<double> p(s.count, 0.0);
+  const auto first = system.solve(p);
+  EXPECT_TRUE(first.preconditioner_built);
+  EXPECT_FALSE(first.preconditioner_reused);
+
+  // every conductance by a factor in [0.5, 2], every tenth throat a structural zero (a throat
+  // to a cell that is no unknown this time, as the imbibition's reuse path writes it)
+  std::mt19937_64 rng(15);
+  Graph changed = g, reference = g;
+  reference.edge.clear();
+  reference.edge_g.clear();
+  for (std::size_t k = 0; k < g.edge.size(); ++k) {
+    double& c = changed.edge_g[k];
+    c *= std::pow(2.0, std::uniform_real_distribution<double>(-1, 1)(rng));
+    if (k % 10 == 4) c = 0;
+    else reference.edge.push_back(g.edge[k]), reference.edge_g.push_back(c);
+  }
+  ASSERT_TRUE(every_component_anchored(reference));
+  system.assemble(s.begin, s.count, couplings_of(changed, s));
+  const auto reused = system.solve(p);
+  EXPECT_TRUE(reused.pattern_reused);
+  EXPECT_TRUE(reused.preconditioner_reused);
+  EXPECT_FALSE(reused.preconditioner_built);
+  EXPECT_EQ(system.preconditioner_setups(), 1u);
+  EXPECT_LE(reused.residual_norm, 1e-10 * reused.rhs_norm);
+  const std::vector<double> fresh = solve_graph(reference, MPI_COMM_WORLD);
+  // both within the solver tolerance (the error is about cond(A) rtol, as in test 2)
+  EXPECT_LT(relative_deviation(p, reference_pressures(reference), s), 1e-8);
+  EXPECT_LT(relative_deviation(p, [&] {
+              std::vector<double> all(g.nodes, 0.0);  // the fresh solve's owned slice, gathered
+              for (std::int64_t i = 0; i < s.count; ++i) all[s.begin + i] = fresh[i];
+              MPI_Allreduce(MPI_IN_PLACE, all.data(), int(all.size()), MPI_DOUBLE, MPI_SUM, MPI_COMM_WORLD);
+              return all;
+            }(), s),
+            1e-8);
+
+  // Bound 1: the kept hierarchy needs more, so the next solve builds one for its values.
+  system.set_preconditioner_reuse(1);
+  for (double& c : changed.edge_g) c *= 1.5;
+  system.assemble(s.begin, s.count, couplings_of(changed, s));
+  const auto over = system.solve(p);
+  EXPECT_TRUE(over.preconditioner_reused);
+  EXPECT_GT(over.iterations, 1);
+  system.assemble(s.begin, s.count, couplings_of(changed, s));
+  const auto rebuilt = system.solve(p);
+  EXPECT_TRUE(rebuilt.preconditioner_built);
+  EXPECT_FALSE(rebuilt.preconditioner_reused);
+  EXPECT_EQ(system.preconditioner_setups(), 2u);
+  // Bound 0: the policy is off, every assemble's values get their own hierarchy.
+  system.set_preconditioner_reuse(0);
+  system.assemble(s.begin, s.count, couplings_of(changed, s));
+  EXPECT_TRUE(system.solve(p).preconditioner_built);
+  EXPECT_EQ(system.preconditioner_setups(), 3u);
+}
+
 // Bad input throws InputError on every rank; a solver that runs out of iterations throws
 // RuntimeFailure naming the reason.
 TEST(PressureSystem, ReportsBadInputAndDivergence) {
