@@ -96,11 +96,16 @@ def test_capped_steps_are_counted_and_the_progress_line_warns(run_wetcd, tmp_pat
     # 10 % of those steps (here: at least 1 of 5)
     rows, stdout = run_column(run_wetcd, tmp_path, "every5", *sets, steps=20, every=5)
     assert list(rows["step"]) == [0, 5, 10, 15, 20]
+    counts = ("capped_steps", "displacement_exceeded", "neighbour_rebuilds")  # since the previous row
     for name in rows:
-        if name not in ("wall_seconds", "capped_steps"):
+        if name != "wall_seconds" and name not in counts:
             assert list(rows[name]) == list(each[name][::5]), name
+    for name in counts:
+        per_step = each[name]
+        assert list(rows[name]) == [0] + [per_step[k - 4:k + 1].sum() for k in (5, 10, 15, 20)], name
     expected = [0] + [capped[k - 4:k + 1].sum() for k in (5, 10, 15, 20)]
     assert list(rows["capped_steps"]) == expected
+    assert list(rows["neighbour_rebuilds"][1:]) == [5, 5, 5, 5]  # no Verlet list: a search every step
     lines = [l for l in stdout.splitlines() if l.startswith("step ")]
     assert len(lines) == 4
     for line, c in zip(lines, expected[1:]):
