@@ -72,8 +72,10 @@ def all_datasets(path):
 
 def assert_restart_is_bitwise(wetcd_exe, ranks, scene, steps, tmp_path, extra=()):
     half = steps // 2
-    # no snapshots; a checkpoint at the half and at the end; rows between (a run ends with a row)
-    every = max(1, half // 2)
+    # no snapshots; a checkpoint at the half and at the end; rows between, one of them at the half
+    # (a run ends with a row; the counters of the series count from row to row, and the restart's
+    # first row is at the checkpoint's step)
+    every = half // 2 if half % 2 == 0 else half
     quiet = ["--set", "output.snapshot_every=0", "--set", f"output.checkpoint_every={half}", "--set", f"output.every={every}",
              *extra]
     whole, split = tmp_path / "whole", tmp_path / "split"
