@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "wetcd/core/errors.hpp"
+#include "wetcd/core/memory.hpp"
 #include "wetcd/core/wall_box.hpp"
 #include "wetcd/scene/parameter_table.hpp"
 #include "wetcd/scene/protocol.hpp"
@@ -84,6 +85,10 @@ void check_value(const Context& ctx, const std::string& key, const Parameter& p,
       check_bound(ctx, key, p, n, v);
       break;
     case ValueType::Integer:
+      // A run of digits that does not fit a 64-bit count says so, rather than "not a whole number".
+      if (!to_integer(n, k) && n.IsScalar() && !is_quoted(n) && !n.Scalar().empty() &&
+          n.Scalar().find_first_not_of("0123456789") == std::string::npos)
+        ctx.fail(key, "expected a whole number >= 0 of at most 2^63 - 1 = 9223372036854775807, got " + show(n));
       if (!to_integer(n, k) || k < 0) ctx.fail(key, "expected a whole number >= 0, got " + show(n));
       check_bound(ctx, key, p, n, double(k));
       break;
@@ -326,6 +331,12 @@ std::string physics_fingerprint(const YAML::Node& resolved) {
   return buf;
 }
 
+// A scene of `grains` grains must fit into the memory this machine has left (core/memory.hpp).
+void check_memory(const Context& ctx, const std::string& key, double grains) {
+  const std::string problem = memory_problem(grains);
+  if (!problem.empty()) ctx.fail(key, problem);
+}
+
 std::vector<ParticleRow> read_particle_file(const Context& ctx, const std::string& path) {
   std::ifstream in(path);
   if (!in) ctx.fail("particles.file", "cannot read file '" + path + "'");
@@ -350,6 +361,8 @@ std::vector<ParticleRow> read_particle_file(const Context& ctx, const std::strin
     ParticleRow r{{v[0], v[1], v[2]}, v[3], {}};
     if (v.size() == 7) r.velocity = {v[4], v[5], v[6]};
     rows.push_back(r);
+    // Every 2^20 rows: a file too large for the machine is refused before it is read whole.
+    if (rows.size() % (std::size_t(1) << 20) == 0) check_memory(ctx, "particles.file", double(rows.size()));
   }
   if (rows.empty()) ctx.fail("particles.file", "file '" + path + "' holds no particles");
   return rows;
@@ -504,16 +517,19 @@ Scene build(const Context& ctx, YAML::Node root, const std::string& scene_dir) {
       s.rows.push_back(row);
     }
     if (s.rows.empty()) ctx.fail("particles.list", "expected at least one particle");
+    check_memory(ctx, "particles.list", double(s.rows.size()));
   } else if (p["file"]) {
     s.source = Scene::Source::File;
     std::filesystem::path f = p["file"].as<std::string>();
     if (f.is_relative()) f = std::filesystem::path(scene_dir) / f;
     s.rows = read_particle_file(ctx, f.string());
+    check_memory(ctx, "particles.file", double(s.rows.size()));
   } else {
     s.source = Scene::Source::Generate;
     auto g = p["generate"];
     GenerateSpec& gs = s.generate;
     gs.count = g["count"].as<std::uint64_t>();
+    check_memory(ctx, "particles.generate.count", double(gs.count));  // before the generator allocates
     gs.radius = g["radius"].as<double>();
     gs.radius_max = g["radius_max"] ? g["radius_max"].as<double>() : gs.radius;
     if (gs.radius_max < gs.radius) ctx.fail("particles.generate.radius_max", "must be >= particles.generate.radius");
@@ -626,6 +642,12 @@ Scene build(const Context& ctx, YAML::Node root, const std::string& scene_dir) {
   } else {
     const double n = std::round(t["end"].as<double>() / s.dt);
     if (n < 1) ctx.fail("time.end", "must be at least one time step");
+    // 2^63 (exact in a double): the step counter's range, as for time.steps
+    if (!(n < 0x1p63)) {
+      char steps[32];
+      std::snprintf(steps, sizeof steps, "%.6g", n);
+      ctx.fail("time.end", "time.end / time.dt is " + std::string(steps) + " steps, more than 2^63 - 1");
+    }
     s.steps = static_cast<std::uint64_t>(n);
   }
   s.max_step_displacement = t["max_step_displacement"].as<double>();

@@ -402,6 +402,21 @@ CASES = [
          expect=["'protocol.0.until'", "closed box"]),
     Case("protocol_unknown_wall_condition", _set("protocol", [{"until": {"wall": "lid", "position": 1}}]),
          expect=["'protocol.0.until.wall'", "no wall named"]),
+    # input limits (issue 17): counts beyond the machine's memory or a 64-bit step counter
+    Case("generate_count_beyond_memory", lambda s, t: (s["particles"].pop("list"),
+                                                       s["particles"].update(generate={"count": 10**12, "radius": 0.3})),
+         expect=["'particles.generate.count'", "1e+12 grains need at least", "GiB of memory on one rank", "only",
+                 "available (MemAvailable, /proc/meminfo)"]),
+    Case("generate_count_negative", lambda s, t: (s["particles"].pop("list"),
+                                                  s["particles"].update(generate={"count": -4, "radius": 0.3})),
+         expect=["'particles.generate.count'", "expected a whole number >= 0, got '-4'"]),
+    Case("steps_beyond_2_63", _set("time.steps", 2**63),
+         expect=["'time.steps'", "at most 2^63 - 1 = 9223372036854775807, got '9223372036854775808'"]),
+    Case("steps_far_beyond_2_63", _set("time.steps", 10**30), expect=["'time.steps'", "at most 2^63 - 1"]),
+    Case("end_beyond_2_63_steps", lambda s, t: (s["time"].pop("steps"), s["time"].update(end=1e300)),
+         expect=["'time.end'", "1e+302 steps, more than 2^63 - 1"]),
+    Case("set_steps_beyond_2_63", args=["--set", "time.steps=18446744073709551616"],
+         expect=["'time.steps'", "at most 2^63 - 1"]),
     Case("unknown_option", args=["--frobnicate"], names_scene=False, expect=["--frobnicate"]),
     Case("second_scene_argument", args=["other.yaml"], names_scene=False, expect=["other.yaml"]),
 ]
@@ -435,6 +450,17 @@ def test_bad_input(case, tmp_path, run_wetcd):
     out_dir = tmp_path / f"out_{case.id}"
     rc, out, err = run_wetcd(["run", scene_path, "--output", out_dir, *case.args], cwd=tmp_path)
     assert_bad_input(case.id, rc, out, err, scene_path, out_dir, tmp_path, case.expect, case.names_scene)
+
+
+@pytest.mark.parametrize("case_id", ["generate_count_beyond_memory", "steps_beyond_2_63", "end_beyond_2_63_steps"])
+def test_check_refuses_the_limits_too(case_id, tmp_path, run_wetcd):
+    case = next(c for c in CASES if c.id == case_id)
+    scene = base_scene()
+    case.mutate(scene, tmp_path)
+    path = write_scene(tmp_path / f"{case_id}.yaml", scene)
+    rc, out, err = run_wetcd(["check", path], cwd=tmp_path)
+    assert rc == 1, (rc, out, err)
+    assert str(path) in err and all(s in err for s in case.expect), err
 
 
 def test_check_rejects_bad_scene_too(tmp_path, run_wetcd):
