@@ -1,5 +1,8 @@
 #include "wetcd/app/simulation.hpp"
 
+#include <sys/ioctl.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cinttypes>
 #include <csignal>
@@ -14,6 +17,7 @@
 #include "wetcd/app/state_output.hpp"
 #include "wetcd/core/errors.hpp"
 #include "wetcd/io/atomic_file.hpp"
+#include "wetcd/io/output_dir.hpp"
 #include "wetcd/io/profile_json.hpp"
 #include "wetcd/io/state_file.hpp"
 #include "wetcd/liquid/model_registry.hpp"
@@ -38,6 +42,9 @@ std::string numbered(const std::string& dir, const char* stem, std::uint64_t ste
 void install_stop_signal_handlers() {
   std::signal(SIGTERM, on_stop_signal);
   std::signal(SIGUSR1, on_stop_signal);
+  // A file-size limit (ulimit -f) would kill the process at the write that passes it; ignored,
+  // the write fails with EFBIG and the run stops as on a full disk (exit 2, the path named).
+  std::signal(SIGXFSZ, SIG_IGN);
 }
 
 Simulation::Simulation(scene::Scene scene, RunOptions options, const parallel::Communicator& comm)
@@ -45,6 +52,13 @@ Simulation::Simulation(scene::Scene scene, RunOptions options, const parallel::C
   rank_ = comm_.rank();
   ranks_ = comm_.size();
   if (options_.output_dir.empty()) options_.output_dir = (fs::path("out") / scene_.name).string();
+  last_checkpoint_ = options_.restart;
+  progress_in_place_ = rank_ == 0 && ::isatty(STDOUT_FILENO);
+  // Before anything runs (the packing generator may take hours): an output directory that
+  // cannot be made or written is bad input. Rank 0 makes the directory and writes the text files.
+  std::string dir_problem = rank_ == 0 ? io::output_dir_problem(options_.output_dir) : std::string();
+  comm_.broadcast(dir_problem);
+  if (!dir_problem.empty()) throw InputError(dir_problem);
   if (!options_.restart.empty()) restart_record_ = io::read_state_file(options_.restart, comm_);
   if (!scene_.protocol.empty()) enter_phase();
   const LiquidModelEntry* model = find_liquid_model(scene_.liquid_model);
@@ -198,7 +212,9 @@ std::vector<double> Simulation::series_row(double wall_seconds) {
 
 void Simulation::write_checkpoint(bool at_failure) {
   liquid_->before_checkpoint(state_, ctx_->comm, at_failure);
-  io::write_state_file(numbered(options_.output_dir, "checkpoint", state_.step), record(at_failure), comm_, true);
+  const std::string path = numbered(options_.output_dir, "checkpoint", state_.step);
+  io::write_state_file(path, record(at_failure), comm_, true);
+  last_checkpoint_ = path;
 }
 
 void Simulation::write_snapshot() {
@@ -211,10 +227,43 @@ void Simulation::write_snapshot() {
                    snapshots_.end());
   snapshots_.push_back({file, state_.time(), std::size_t(ctx_->comm.sum(std::uint64_t(r.id.size())))});
   liquid_->snapshot_written(file, state_.time());
-  if (rank_ == 0) {
+  on_rank0([&] {
     io::write_xdmf_series((fs::path(options_.output_dir) / "snapshots.xdmf").string(), snapshots_);
     liquid_->write_snapshot_index(options_.output_dir);
+  });
+}
+
+void Simulation::on_rank0(const std::function<void()>& write) const {
+  std::string problem;
+  int kind = 0;  // 1: bad input, 2: runtime failure
+  if (rank_ == 0) {
+    try {
+      write();
+    } catch (const InputError& e) {
+      problem = e.what(), kind = 1;
+    } catch (const std::exception& e) {
+      problem = e.what(), kind = 2;
+    }
   }
+  if (!comm_.any(kind != 0)) return;
+  comm_.broadcast(problem);
+  comm_.broadcast(&kind, 1);
+  if (kind == 1) throw InputError(problem);
+  throw RuntimeFailure(problem);
+}
+
+int Simulation::output_failed(const std::string& why) {
+  end_progress_line();
+  if (rank_ == 0) {
+    // The files written before are whole (temporaries and renames, series rows cut back), so
+    // the newest checkpoint still restarts.
+    const std::string next = last_checkpoint_.empty()
+                                 ? "no checkpoint was written yet (the run starts afresh)"
+                                 : "the newest complete checkpoint is " + last_checkpoint_ + " (restart from it)";
+    std::fprintf(stderr, "wetcd: runtime failure: %s; stopped at step %" PRIu64 "; %s\n", why.c_str(), state_.step,
+                 next.c_str());
+  }
+  return kRuntimeFailure;
 }
 
 void Simulation::write_profile() const {
@@ -228,22 +277,26 @@ void Simulation::write_profile() const {
   std::uint64_t wall_unknowns = 0;
   if (pipeline_.has("contact_solve"))
     for (const Wall& w : state_.walls) wall_unknowns += w.control == Wall::Control::Stress;
-  if (rank_ != 0) return;
-  io::write_profile_json((fs::path(options_.output_dir) / "profile.json").string(), ranks_,
-                         state_.step - first_step_, updates, pipeline_.timings(),
-                         {{"bytes_sent", bytes}, {"messages_sent", messages}, {"migrated", migrated},
-                          {"partitions", ctx_->decomposition.partitions()},
-                          {"wall_unknowns", wall_unknowns}});
+  on_rank0([&] {
+    io::write_profile_json((fs::path(options_.output_dir) / "profile.json").string(), ranks_,
+                           state_.step - first_step_, updates, pipeline_.timings(),
+                           {{"bytes_sent", bytes}, {"messages_sent", messages}, {"migrated", migrated},
+                            {"partitions", ctx_->decomposition.partitions()},
+                            {"wall_unknowns", wall_unknowns}});
+  });
 }
 
 // The progress line warns when at least this fraction of the steps since the previous row (and
 // at least one) ended at solver.max_iterations without meeting the stopping criterion.
 constexpr double kCappedWarningFraction = 0.1;
 
-void Simulation::progress_line(const std::vector<double>& row, double wall_seconds, std::uint64_t steps) const {
+void Simulation::progress_line(const std::vector<double>& row, double wall_seconds, std::uint64_t steps, bool last) {
   if (!options_.progress || rank_ != 0) return;
   const double done = double(state_.step) / double(scene_.steps);
-  const double per_step = wall_seconds / double(std::max<std::uint64_t>(1, state_.step - first_step_));
+  const std::uint64_t run_steps = state_.step - first_step_;
+  const double per_step = wall_seconds / double(std::max<std::uint64_t>(1, run_steps));
+  // Over this run so far, as the ETA.
+  const double rate = wall_seconds > 0 ? double(run_steps) / wall_seconds : 0.0;
   // A strain-rate driven walled sample also shows its inertial number (quasi-static below ~1e-3).
   char inertial[48] = "";
   if (const auto I = sample_ ? inertial_number(*sample_, state_.walls) : std::nullopt)
@@ -268,13 +321,40 @@ void Simulation::progress_line(const std::vector<double>& row, double wall_secon
                   "of its radius (last row's step: %.3g); reduce time.dt",
                   state_.displacement_exceeded, steps, scene_.max_step_displacement, state_.step_displacement);
   }
-  // row[7], row[8]: contacts, wall_contacts (dry_series_columns)
-  std::printf("step %" PRIu64 "/%" PRIu64 " (%5.1f%%) t=%.6g iterations=%" PRIu64
-              " residual=%.2e violation=%.2e contacts=%.0f%s ETA %.0f s%s\n",
-              state_.step, scene_.steps, 100 * done, state_.time(), state_.last_solve.iterations,
-              state_.last_solve.residual, state_.last_solve.violation.largest(), row[7] + row[8], inertial,
-              per_step * double(scene_.steps - state_.step), warning);
+  // row[7], row[8]: contacts, wall_contacts (dry_series_columns). The rate and the ETA come
+  // first, so that a terminal too narrow for the line still shows them.
+  char line[1024];
+  std::snprintf(line, sizeof line,
+                "step %" PRIu64 "/%" PRIu64 " (%5.1f%%) %.3g steps/s ETA %.0f s t=%.6g iterations=%" PRIu64
+                " residual=%.2e violation=%.2e contacts=%.0f%s%s",
+                state_.step, scene_.steps, 100 * done, rate, per_step * double(scene_.steps - state_.step),
+                state_.time(), state_.last_solve.iterations, state_.last_solve.residual,
+                state_.last_solve.violation.largest(), row[7] + row[8], inertial, warning);
+  if (!progress_in_place_) {
+    std::printf("%s\n", line);  // a batch log: one line per row
+  } else {
+    // A terminal: back to the line's start and over the previous line, which spaces finish
+    // covering. A line wider than the terminal would wrap, and '\r' would rewrite only its last
+    // part: it is cut to the width. It ends (newline) at the run's last row and where it warns,
+    // so that the warning stays on the screen.
+    std::string text = line;
+    winsize size{};
+    if (::ioctl(STDOUT_FILENO, TIOCGWINSZ, &size) == 0 && size.ws_col > 1 && text.size() >= size.ws_col)
+      text.resize(size.ws_col - 1);
+    const std::size_t length = text.size();
+    if (length < progress_open_) text.append(progress_open_ - length, ' ');
+    const bool ends = last || warning[0] != '\0';
+    std::printf("\r%s%s", text.c_str(), ends ? "\n" : "");
+    progress_open_ = ends ? 0 : length;
+  }
   std::fflush(stdout);
+}
+
+void Simulation::end_progress_line() {
+  if (progress_open_ == 0) return;
+  std::fputc('\n', stdout);
+  std::fflush(stdout);
+  progress_open_ = 0;
 }
 
 
@@ -285,22 +365,18 @@ std::unique_ptr<io::SeriesWriter> Simulation::begin_output() {
   // Rank 0 writes the text files; what it finds wrong is an error on every rank.
   std::unique_ptr<io::SeriesWriter> series;
   const bool continue_series = comm.any(rank_ == 0 && !options_.restart.empty() && fs::exists(series_path));
-  std::string problem;
-  if (rank_ == 0) {
-    try {
-      if (continue_series) {
-        // Rows past the restart step are dropped; a wrong header is bad input.
-        series = std::make_unique<io::SeriesWriter>(series_path, series_columns(),
-                                                    io::SeriesWriter::RestartFrom{state_.step});
-      } else {
-        fs::create_directories(dir);
-        series = std::make_unique<io::SeriesWriter>(series_path, series_columns());
-      }
-    } catch (const InputError& e) {
-      problem = e.what();
+  on_rank0([&] {
+    if (continue_series) {
+      // Rows past the restart step are dropped; a wrong header is bad input.
+      series = std::make_unique<io::SeriesWriter>(series_path, series_columns(),
+                                                  io::SeriesWriter::RestartFrom{state_.step});
+    } else {
+      std::error_code error;
+      fs::create_directories(dir, error);  // checked in the constructor; this is what changed since
+      if (error) throw InputError("output directory '" + dir + "': cannot be created: " + error.message());
+      series = std::make_unique<io::SeriesWriter>(series_path, series_columns());
     }
-  }
-  if (comm.any(!problem.empty())) throw InputError(problem.empty() ? "see rank 0" : problem);
+  });
   if (continue_series) {
     // The snapshots the restarted run keeps in its XDMF: those up to the restart step.
     std::vector<std::string> names;
@@ -320,14 +396,14 @@ std::unique_ptr<io::SeriesWriter> Simulation::begin_output() {
   const std::vector<double> first_row = series_row(0.0);
   if (!continue_series)  // a series' first row is a row: the counts start there
     state_.capped_steps = state_.displacement_exceeded = state_.neighbour_rebuilds = 0;
-  if (rank_ == 0) {
+  on_rank0([&] {
     if (!continue_series) series->append(first_row);
     const std::string path = (fs::path(dir) / "scene.resolved.yaml").string();
     io::write_file_atomically(path, [&](std::ostream& out) {
       out << scene::emit_resolved(scene_);
       if (sample_) out << walled_sample_notes(*sample_, state_.walls);
     });
-  }
+  });
   return series;
 }
 
@@ -339,8 +415,8 @@ void Simulation::write_due_output(io::SeriesWriter* series, bool phase_end) {
   if (s % out.every == 0 || last || phase_end) {
     const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - started_).count();
     const std::vector<double> row = series_row(t);
-    if (rank_ == 0) series->append(row);
-    progress_line(row, t, s - last_row_step_);
+    on_rank0([&] { series->append(row); });
+    progress_line(row, t, s - last_row_step_, last);
     state_.capped_steps = state_.displacement_exceeded = state_.neighbour_rebuilds = 0;  // the counts go from row to row
     last_row_step_ = s;
   }
@@ -352,7 +428,16 @@ void Simulation::write_due_output(io::SeriesWriter* series, bool phase_end) {
 int Simulation::run() {
   started_ = std::chrono::steady_clock::now();
   last_row_step_ = state_.step;
-  const std::unique_ptr<io::SeriesWriter> series = begin_output();
+  // An output file that cannot be written (disk full, file-size limit) stops the run with exit 2
+  // (RuntimeFailure, on every rank together); what was written before stays whole.
+  std::unique_ptr<io::SeriesWriter> series;
+  try {
+    series = begin_output();
+  } catch (const InputError&) {
+    throw;
+  } catch (const RuntimeFailure& e) {
+    return output_failed(e.what());
+  }
   // A signal that came during set-up (handlers are installed by main before it) stops the
   // run at its first step boundary.
   install_stop_signal_handlers();
@@ -369,8 +454,13 @@ int Simulation::run() {
   }
   while (state_.step < scene_.steps) {
     if (ctx_->comm.any(g_stop_signal != 0)) {
-      write_checkpoint(false);
-      write_profile();
+      end_progress_line();
+      try {
+        write_checkpoint(false);
+        write_profile();
+      } catch (const RuntimeFailure& e) {
+        return output_failed(std::string("stopped by a signal, but ") + e.what());
+      }
       if (rank_ == 0)
         std::fprintf(stderr, "wetcd: stopped by a signal at step %" PRIu64 "; checkpoint written\n", state_.step);
       return kStoppedBySignal;
@@ -378,9 +468,14 @@ int Simulation::run() {
     try {
       step();
     } catch (const RuntimeFailure& e) {
+      end_progress_line();
       state_ = step_start_state_;  // the last good step, which a restart repeats
-      write_checkpoint(true);
-      write_profile();
+      try {
+        write_checkpoint(true);
+        write_profile();
+      } catch (const RuntimeFailure& output) {
+        return output_failed(std::string(e.what()) + "; and then " + output.what());
+      }
       if (rank_ == 0)
         std::fprintf(stderr, "wetcd: runtime failure: %s; checkpoint of step %" PRIu64 " written\n", e.what(),
                      state_.step);
@@ -388,9 +483,14 @@ int Simulation::run() {
     }
     const bool phase_end = phase_ >= 0 && phase_end_reached();
     phase_ended_ = phase_end;
-    write_due_output(series.get(), phase_end);
+    try {
+      write_due_output(series.get(), phase_end);
+      if (phase_end) write_profile();
+    } catch (const RuntimeFailure& e) {
+      return output_failed(e.what());
+    }
     if (phase_end) {
-      write_profile();
+      end_progress_line();
       if (rank_ == 0) {
         std::printf("wetcd: protocol phase %lld '%s' ended at step %" PRIu64 " (%s)\n", static_cast<long long>(phase_),
                     scene_.protocol[phase_].name.c_str(), state_.step, scene::describe(scene_.protocol[phase_].until).c_str());
@@ -399,13 +499,18 @@ int Simulation::run() {
       return std::size_t(phase_) + 1 < phases ? kPhaseEnded : kDone;
     }
   }
+  end_progress_line();
   if (phase_ >= 0 && rank_ == 0)
     std::fprintf(stderr,
                  "wetcd: time.steps = %" PRIu64 " reached in protocol phase %lld '%s' before its end (%s); the last "
                  "checkpoint continues it (restart with a larger time.steps)\n",
                  scene_.steps, static_cast<long long>(phase_), scene_.protocol[phase_].name.c_str(),
                  scene::describe(scene_.protocol[phase_].until).c_str());
-  write_profile();
+  try {
+    write_profile();
+  } catch (const RuntimeFailure& e) {
+    return output_failed(e.what());
+  }
   return kDone;
 }
 

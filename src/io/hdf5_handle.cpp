@@ -4,6 +4,7 @@
 #include "wetcd/parallel/mpi_io.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cstring>
 
 namespace wetcd::io {
@@ -104,10 +105,14 @@ void transfer_rows(const std::string& file, const std::string& dataset, hid_t se
   // HDF5 refuses a null buffer even when nothing is selected.
   char placeholder = 0;
   void* data = rows.count > 0 ? buffer : &placeholder;
+  errno = 0;  // what the system said, where the library's message does not (a full disk)
   herr_t status =
       write ? H5Dwrite(set, memory_type, memory_space.get(), file_space, transfer, data)
             : H5Dread(set, memory_type, memory_space.get(), file_space, transfer, data);
-  if (status < 0) raise(file, dataset, write ? "cannot write dataset" : "cannot read dataset");
+  const int cause = errno;
+  if (status < 0)
+    raise(file, dataset, std::string(write ? "cannot write dataset" : "cannot read dataset") +
+                             (cause != 0 ? std::string(": ") + std::strerror(cause) : ""));
 }
 
 // Memory string type matching a stored one in character set, fixed width or variable.
@@ -175,7 +180,12 @@ void Hdf5File::fail(const std::string& object, const std::string& problem) const
 
 void Hdf5File::close() {
   collective_transfer_.reset();
-  if (!file_.close()) fail("", "cannot finish the file (flush or close failed)");
+  errno = 0;
+  if (!file_.close()) {
+    const int cause = errno;
+    fail("", std::string("cannot finish the file (flush or close failed)") +
+                 (cause != 0 ? std::string(": ") + std::strerror(cause) : ""));
+  }
 }
 
 void Hdf5File::create_group(const std::string& group) {

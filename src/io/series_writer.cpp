@@ -1,5 +1,8 @@
 #include "wetcd/io/series_writer.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
@@ -105,7 +108,7 @@ std::vector<std::string> rows_to_keep(const std::string& path, const std::string
 
 SeriesWriter::SeriesWriter(const std::string& path, std::vector<std::string> columns)
     : path_(path), columns_(std::move(columns)) {
-  open("wb");
+  open(false);
   write_line(header_line(columns_));
 }
 
@@ -129,19 +132,35 @@ SeriesWriter::SeriesWriter(const std::string& path, std::vector<std::string> col
   } catch (const AtomicWriteError& e) {
     throw RuntimeFailure("series " + path_ + ": " + e.detail());
   }
-  open("ab");
+  open(true);
 }
 
-void SeriesWriter::open(const char* mode) {
-  file_.reset(std::fopen(path_.c_str(), mode));
-  if (!file_)
+SeriesWriter::~SeriesWriter() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+void SeriesWriter::open(bool append) {
+  fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC | (append ? O_APPEND : O_TRUNC), 0666);
+  if (fd_ < 0)
     throw RuntimeFailure("series " + path_ + ": cannot open for writing: " + std::strerror(errno));
 }
 
 void SeriesWriter::write_line(const std::string& line) {
-  if (std::fputs(line.c_str(), file_.get()) == EOF || std::fputc('\n', file_.get()) == EOF ||
-      std::fflush(file_.get()) != 0)
-    throw RuntimeFailure("series " + path_ + ": cannot write: " + std::strerror(errno));
+  const std::string text = line + '\n';
+  const off_t whole = ::lseek(fd_, 0, SEEK_END);  // where the last whole row ends
+  std::size_t written = 0;
+  while (written < text.size()) {
+    const ssize_t n = ::write(fd_, text.data() + written, text.size() - written);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      // A full disk may take part of the row (a short write, then ENOSPC): cut it off again.
+      const int cause = n < 0 ? errno : ENOSPC;
+      // (should that fail too, the cut row has no newline, and a restart drops such a row)
+      if (whole >= 0) (void)!::ftruncate(fd_, whole);
+      throw RuntimeFailure("series " + path_ + ": cannot write: " + std::strerror(cause));
+    }
+    written += std::size_t(n);
+  }
 }
 
 void SeriesWriter::append(const std::vector<double>& values) {

@@ -2,6 +2,11 @@
 
 #include "wetcd/parallel/communicator.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <optional>
 #include <stdexcept>
@@ -160,6 +165,55 @@ void write_datasets(Hdf5File& file, const StateRecord& s, bool film_in_file, boo
   const RowRange bins = distribute_rows(comm, s.bin_owner.size());
   file.create_group("/decomposition");
   file.write_1d<std::int32_t>("/decomposition/bin_owner", s.bin_owner, bins);
+}
+
+template <class... Vectors>
+std::uint64_t bytes_of(const Vectors&... v) {
+  return (std::uint64_t(0) + ... + std::uint64_t(v.size() * sizeof(typename Vectors::value_type)));
+}
+
+// The bytes of this rank's datasets: the file holds the sum over ranks plus HDF5's metadata.
+std::uint64_t record_bytes(const StateRecord& s) {
+  std::uint64_t names = 0;
+  for (const std::string& n : s.wall_name) names += n.size() + 1;
+  return names + bytes_of(s.id, s.position, s.velocity, s.angular_velocity, s.radius, s.film_volume, s.glued_wall,
+                          s.contact_ids, s.contact_impulse, s.bridge_ids, s.bridge_volume, s.bridge_pressure,
+                          s.bridge_force, s.bridge_alive, s.bridge_cluster) +
+         bytes_of(s.cluster_volume, s.cluster_pressure, s.cluster_radius, s.cluster_trapped_gas, s.cluster_morphology,
+                  s.cluster_pores, s.cluster_throats, s.cluster_menisci, s.cluster_bridges, s.cluster_of_face,
+                  s.cluster_of_cell, s.cluster_cell_gas, s.cluster_source_volume) +
+         bytes_of(s.pore_vertex_position, s.pore_vertex_grain, s.pore_cell_vertex, s.pore_cell_volume,
+                  s.pore_cell_state, s.pore_cell_saturation, s.pore_cell_content, s.pore_cell_pressure,
+                  s.pore_cell_centre, s.pore_face_cells, s.pore_face_area, s.pore_face_r_eff,
+                  s.pore_face_conductance, s.pore_face_meniscus_radius, s.pore_reservoir_inflow,
+                  s.pore_cell_cluster_volume) +
+         bytes_of(s.wall_contact_particle, s.wall_contact_wall, s.wall_contact_impulse, s.wall_position,
+                  s.wall_velocity, s.wall_force, s.wall_initial_position, s.bin_owner);
+}
+
+// HDF5 1.10 cannot survive a write that fails for want of space: the file it fails to close
+// stays registered, freed, and the library's clean-up at MPI_Finalize crashes on it. So the file's
+// room is claimed on disk first (posix_fallocate of the temporary, which the HDF5 file then
+// replaces): a full disk or a file-size limit is then an error before HDF5 writes a byte.
+// Collective; throws AtomicWriteError (removing the temporary) when the room is not there.
+void reserve_room(const std::string& path, const std::string& temporary, const StateRecord& s,
+                  const parallel::Communicator& comm) {
+  // The metadata of a state file: 13.8 kB for a dry scene of 2 grains; 64 KiB and 1 % cover it.
+  const std::uint64_t data = comm.sum(record_bytes(s));
+  const std::uint64_t bytes = data + data / 100 + 65536;
+  std::string problem;
+  if (comm.rank() == 0) {
+    const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    int cause = fd < 0 ? errno : ::posix_fallocate(fd, 0, off_t(bytes));
+    if (fd >= 0) ::close(fd);
+    if (cause != 0) {
+      problem = "cannot reserve " + std::to_string(bytes) + " bytes for " + temporary + ": " + std::strerror(cause);
+      std::error_code ignored;
+      fs::remove(temporary, ignored);
+    }
+  }
+  comm.broadcast(problem);
+  if (!problem.empty()) throw AtomicWriteError(path, problem);
 }
 
 void write_root_attributes(Hdf5File& file, const StateRecord& s, const std::string& kind) {
@@ -390,6 +444,7 @@ void write_state_file(const std::string& path, const StateRecord& s,
 
   // Only once every rank has closed its view of the file may it appear under its final name.
   try {
+    reserve_room(path, temporary_path(path), s, comm);
     replace_atomically(path, comm, [&](const std::string& temporary) {
       Hdf5File file(temporary, comm, Hdf5File::Mode::CreateTruncate);
       write_root_attributes(file, s, kind);

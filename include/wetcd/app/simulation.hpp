@@ -5,6 +5,7 @@
 // is the business of the scene's liquid model (liquid/liquid_model.hpp); the driver knows
 // none by name.
 #include <chrono>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -78,8 +79,19 @@ class Simulation {
   void write_checkpoint(bool at_failure);
   void write_snapshot();
   void write_profile() const;
-  // steps: since the previous row (the warning on capped solves counts over them)
-  void progress_line(const std::vector<double>& row, double wall_seconds, std::uint64_t steps) const;
+  // Collective: runs write on rank 0 (the text files: series, XDMF, scene.resolved.yaml,
+  // profile.json) and tells every rank whether it failed, so that all stop together instead of
+  // the others waiting forever in the next step's exchanges. Rethrows as InputError or
+  // RuntimeFailure on every rank, with rank 0's message.
+  void on_rank0(const std::function<void()>& write) const;
+  // The run stops because an output file could not be written (a full disk, a file-size limit):
+  // prints why, at which step and which checkpoint a restart can continue from; returns 2.
+  int output_failed(const std::string& why);
+  // steps: since the previous row (the warning on capped solves counts over them); last: the
+  // run's last row (on a terminal the line, updated in place until then, ends there).
+  void progress_line(const std::vector<double>& row, double wall_seconds, std::uint64_t steps, bool last);
+  // Ends a progress line left open on a terminal, before any other message.
+  void end_progress_line();
 
   scene::Scene scene_;
   RunOptions options_;
@@ -105,6 +117,9 @@ class Simulation {
   bool phase_ended_ = false;
   double phase_wall_side_ = 0;  // until a wall's position: the side of it the wall started on
   std::string phase_end_checkpoint_;
+  std::string last_checkpoint_;  // the newest complete checkpoint this run knows (or its restart's)
+  bool progress_in_place_ = false;  // stdout is a terminal: the progress line is rewritten in place
+  std::size_t progress_open_ = 0;   // length of the line left open on the terminal (0: none)
   std::chrono::steady_clock::time_point started_;
 };
 

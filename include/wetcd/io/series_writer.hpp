@@ -25,23 +25,27 @@ class SeriesWriter {
   // them) by rewriting the file through path + ".tmp". Needs a column named "step".
   SeriesWriter(const std::string& path, std::vector<std::string> columns, RestartFrom restart);
 
-  // One row, in the order of the columns; flushed at once so that a killed run keeps its rows.
-  // Throws std::invalid_argument on a wrong value count, wetcd::RuntimeFailure on I/O errors.
+  // One row, in the order of the columns; written at once (no buffer) so that a killed run keeps
+  // its rows. Throws std::invalid_argument on a wrong value count, wetcd::RuntimeFailure on I/O
+  // errors (a full disk: "series PATH: cannot write: No space left on device"), after cutting
+  // the file back to its last whole row, so that no half row is left behind.
   void append(const std::vector<double>& values);
 
   const std::string& path() const { return path_; }
   const std::vector<std::string>& columns() const { return columns_; }
 
  private:
-  struct FileCloser {
-    void operator()(std::FILE* f) const { std::fclose(f); }
-  };
-  void open(const char* mode);
+  void open(bool append);
   void write_line(const std::string& line);
 
   std::string path_;
   std::vector<std::string> columns_;
-  std::unique_ptr<std::FILE, FileCloser> file_;
+  int fd_ = -1;  // a plain descriptor: a failed write can be cut back exactly (ftruncate)
+
+ public:
+  ~SeriesWriter();
+  SeriesWriter(const SeriesWriter&) = delete;
+  SeriesWriter& operator=(const SeriesWriter&) = delete;
 };
 
 }  // namespace wetcd::io
