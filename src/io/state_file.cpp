@@ -192,7 +192,7 @@ std::uint64_t record_bytes(const StateRecord& s) {
 }
 
 // HDF5 1.10 cannot survive a write that fails for want of space: the file it fails to close
-// stays registered, freed, and the library's clean-up at MPI_Finalize crashes on it. So the file's
+// stays registered, freed, and the library's clean-up at MPI finalisation crashes on it. So the file's
 // room is claimed on disk first (posix_fallocate of the temporary, which the HDF5 file then
 // replaces): a full disk or a file-size limit is then an error before HDF5 writes a byte.
 // Collective; throws AtomicWriteError (removing the temporary) when the room is not there.
