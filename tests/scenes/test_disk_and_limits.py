@@ -11,6 +11,7 @@ the fixture's teardown.
 import os
 import pty
 import select
+import shutil
 import subprocess
 from pathlib import Path
 
@@ -122,6 +123,27 @@ def test_no_room_for_the_first_snapshot_is_exit_2_without_a_checkpoint(mounts, t
                         "no checkpoint was written yet (the run starts afresh)\n"), err
     assert not list(out.glob("*.h5"))
     assert len(assert_whole_output(out)) == 1 + 4  # header, steps 0 to 3
+
+
+@pytest.mark.parametrize("ranks", [1, 2])
+def test_full_disk_in_the_series_stops_every_rank_with_whole_rows(ranks, mounts, tmp_path, wetcd_exe):
+    # series rows only (about 120 bytes each) on a 16 kB disk: rank 0's failed row is cut back,
+    # and the other rank stops with it (exit 2) instead of waiting in the next step's exchange
+    if ranks > 1 and shutil.which("mpirun") is None:
+        pytest.skip("mpirun not installed")
+    scene = write_scene(tmp_path, SCENE.replace("snapshot_every: 1, checkpoint_every: 4",
+                                                "snapshot_every: 0, checkpoint_every: 0"))
+    out = mounts(tmp_path / "tiny", "size=16k")
+    command = [str(wetcd_exe), "run", str(scene), "--output", str(out)]
+    if ranks > 1:
+        command = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-n", str(ranks), *command]
+    proc = subprocess.run(command, capture_output=True, text=True, timeout=120, stdin=subprocess.DEVNULL)
+    assert proc.returncode == 2, (proc.returncode, proc.stdout, proc.stderr)
+    message = (f"wetcd: runtime failure: series {out}/series.csv: cannot write: No space left on device; "
+               "stopped at step 100; no checkpoint was written yet (the run starts afresh)\n")
+    assert message in proc.stderr, proc.stderr
+    lines = assert_whole_output(out)
+    assert [int(l.split(",")[0]) for l in lines[1:]] == list(range(100))
 
 
 def assert_refused_before_anything_runs(rc, stdout, err, message):
