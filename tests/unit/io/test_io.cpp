@@ -571,3 +571,14 @@ TEST_F(IoTest, ProfileJsonHoldsTheCounters) {
 }
 
 }  // namespace
+
+// issue 17: a device that is always full (/dev/full answers every write with ENOSPC) fails the
+// header's write with a RuntimeFailure that names the file and the system's reason.
+TEST(SeriesWriterFullDisk, AFailedWriteIsARuntimeFailureNamingTheFile) {
+  try {
+    wetcd::io::SeriesWriter series("/dev/full", {"step", "time"});
+    FAIL() << "writing to /dev/full succeeded";
+  } catch (const wetcd::RuntimeFailure& e) {
+    EXPECT_STREQ(e.what(), "series /dev/full: cannot write: No space left on device");
+  }
+}
