@@ -8,6 +8,24 @@
 
 namespace wetcd {
 
+namespace {
+// The minimum-image separation of grains i and j and whether they are within reach (radii plus
+// margin): one test for the bin search and for the Verlet candidates, so that both find the
+// same contacts bit for bit.
+struct Separation {
+  double dx, dy, dz, d2;
+};
+inline bool within_reach(const Domain& domain, const Particles& p, std::size_t i, std::uint32_t j, double margin,
+                         Separation& s) {
+  s.dx = domain.minimum_image(0, p.x[j] - p.x[i]);
+  s.dy = domain.minimum_image(1, p.y[j] - p.y[i]);
+  s.dz = domain.minimum_image(2, p.z[j] - p.z[i]);
+  const double reach = p.radius[i] + p.radius[j] + margin;
+  s.d2 = s.dx * s.dx + s.dy * s.dy + s.dz * s.dz;
+  return s.d2 < reach * reach;
+}
+}  // namespace
+
 void compute_delassus(const Particles& p, const std::vector<Wall>& walls, ContactSet& c, WallContactSet& w) {
   for (std::size_t k = 0; k < c.size(); ++k) {
     const std::uint32_t i = c.i[k], j = c.j[k];
@@ -103,7 +121,6 @@ void ContactDetection::visit_pairs(const Particles& p, double margin, Pair&& pai
     const int c0 = int(ci % dims_[0]), c1 = int((ci / dims_[0]) % dims_[1]), c2 = int(ci / (dims_[0] * dims_[1]));
     int nb0[3], nb1[3], nb2[3];
     const int n0 = neighbours(0, c0, nb0), n1 = neighbours(1, c1, nb1), n2 = neighbours(2, c2, nb2);
-    const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ri = p.radius[i];
     for (int a2 = 0; a2 < n2; ++a2)
       for (int a1 = 0; a1 < n1; ++a1)
         for (int a0 = 0; a0 < n0; ++a0) {
@@ -113,13 +130,9 @@ void ContactDetection::visit_pairs(const Particles& p, double margin, Pair&& pai
             if (j <= i) continue;
             if (j >= p.owned && p.id[j] < p.id[i]) continue;
             if (p.inv_mass[i] == 0 && p.inv_mass[j] == 0) continue;  // two immobile grains
-            const double dx = domain_.minimum_image(0, p.x[j] - xi);
-            const double dy = domain_.minimum_image(1, p.y[j] - yi);
-            const double dz = domain_.minimum_image(2, p.z[j] - zi);
-            const double reach = ri + p.radius[j] + margin;
-            const double d2 = dx * dx + dy * dy + dz * dz;
-            if (d2 >= reach * reach) continue;
-            pair(std::uint32_t(i), j, dx, dy, dz, d2);
+            Separation sep;
+            if (!within_reach(domain_, p, i, j, margin, sep)) continue;
+            pair(std::uint32_t(i), j, sep.dx, sep.dy, sep.dz, sep.d2);
           }
         }
     done(std::uint32_t(i));
@@ -205,17 +218,12 @@ void ContactDetection::detect_among(const Particles& p, const std::vector<Wall>&
   std::size_t prev = 0;
   for (std::size_t i = 0; i < p.owned; ++i) {
     const std::size_t first = out.size();
-    const double xi = p.x[i], yi = p.y[i], zi = p.z[i], ri = p.radius[i];
     for (std::uint32_t s = start[i]; s < start[i + 1]; ++s) {
       const std::uint32_t j = partner[s];
       if (p.inv_mass[i] == 0 && p.inv_mass[j] == 0) continue;
-      const double dx = domain_.minimum_image(0, p.x[j] - xi);
-      const double dy = domain_.minimum_image(1, p.y[j] - yi);
-      const double dz = domain_.minimum_image(2, p.z[j] - zi);
-      const double reach = ri + p.radius[j] + margin;
-      const double d2 = dx * dx + dy * dy + dz * dz;
-      if (d2 >= reach * reach) continue;
-      push_contact(p, std::uint32_t(i), j, dx, dy, dz, d2, out);
+      Separation sep;
+      if (!within_reach(domain_, p, i, j, margin, sep)) continue;
+      push_contact(p, std::uint32_t(i), j, sep.dx, sep.dy, sep.dz, sep.d2, out);
     }
     order_and_warm_start(std::uint32_t(i), first, previous, prev, out);  // (already ordered: a no-op sort)
   }

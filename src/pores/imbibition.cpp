@@ -386,19 +386,27 @@ void PressureImbibition::solve_unknowns(double dt) {
     system_->assemble(begin, end - begin, couplings_, sources_);
     const PressureSolveResult res = system_->solve(phi_owned_);
     count_solve(res);
-    // every rank needs every unknown (the network is replicated)
-    counts_.assign(size, 0);
-    displs_.assign(size, 0);
-    for (int r = 0; r < size; ++r) {
-      const std::int64_t b = n * r / size, e = n * (r + 1) / size;
-      counts_[r] = int(e - b), displs_[r] = int(b);
-    }
-    phi_all_.resize(std::size_t(n));
-    comm_.all_gather(phi_owned_, phi_all_, counts_, displs_);
-    for (std::int64_t u = 0; u < n; ++u) {
-      const std::size_t c = unknown_cell_[std::size_t(u)];
-      pressure_[c] = phi_all_[std::size_t(u)] + potential_offset(c);
-    }
+    spread_solution(unknown_cell_);
+  }
+}
+
+void PressureImbibition::spread_solution(const std::vector<std::uint32_t>& cell_of_row) {
+  // Every rank needs every row's solution (the network is replicated); rows are owned in
+  // contiguous blocks, n r / P to n (r + 1) / P, as the system was assembled.
+  const std::int64_t n = std::int64_t(cell_of_row.size());
+  const int size = comm_.size();
+  counts_.assign(size, 0);
+  displs_.assign(size, 0);
+  for (int r = 0; r < size; ++r) {
+    const std::int64_t b = n * r / size, e = n * (r + 1) / size;
+    counts_[r] = int(e - b), displs_[r] = int(b);
+  }
+  phi_all_.resize(std::size_t(n));
+  comm_.all_gather(phi_owned_, phi_all_, counts_, displs_);
+  // The fixed-row path also carries rows of Dirichlet cells, whose pressure stays as it is.
+  for (std::int64_t u = 0; u < n; ++u) {
+    const std::size_t c = cell_of_row[std::size_t(u)];
+    if (unknown_index_[c] >= 0) pressure_[c] = phi_all_[std::size_t(u)] + potential_offset(c);
   }
 }
 
@@ -487,18 +495,7 @@ void PressureImbibition::solve_all_rows(double dt) {
   }
   system_->assemble(begin, end - begin, couplings_, sources_);
   count_solve(system_->solve(phi_owned_));
-  counts_.assign(size, 0);
-  displs_.assign(size, 0);
-  for (int r = 0; r < size; ++r) {
-    const std::int64_t b = n * r / size, e = n * (r + 1) / size;
-    counts_[r] = int(e - b), displs_[r] = int(b);
-  }
-  phi_all_.resize(std::size_t(n));
-  comm_.all_gather(phi_owned_, phi_all_, counts_, displs_);
-  for (std::int64_t u = 0; u < n; ++u) {
-    const std::size_t c = row_cell_[std::size_t(u)];
-    if (unknown_index_[c] >= 0) pressure_[c] = phi_all_[std::size_t(u)] + potential_offset(c);
-  }
+  spread_solution(row_cell_);
 }
 
 double PressureImbibition::compute_fluxes(double dt) {

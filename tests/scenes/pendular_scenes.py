@@ -1,4 +1,4 @@
-"""Scenes and helpers shared by the pendular-model tests (test_pendular*.py).
+"""Scenes and helpers shared by the scene tests (first written for test_pendular*.py).
 
 Closed forms (Willett et al. 2000), R the pair's harmonic mean radius, s the surface gap:
     F   = 2 pi R gamma cos(theta) / (1 + 1.05 S + 2.5 S^2),  S = s sqrt(R / V)
@@ -28,6 +28,26 @@ def run_ok(run_wetcd, args, timeout=900):
     rc, out, err = run_wetcd(args, timeout=timeout)
     assert rc == 0, f"wetcd {' '.join(map(str, args))} exited {rc}\n{out[-2000:]}\n{err[-2000:]}"
     return out
+
+
+def fixed_packing_yaml(name, count, solid_fraction, size, liquid="", steps=1, seed=5):
+    """A scene of a fixed random packing between walls at z = 0 and z = size[2], periodic in x
+    and y; `liquid` is the scene's liquid block (a YAML line with its newline, or empty)."""
+    lx, ly, lz = size
+    radius = 0.62 * (solid_fraction * lx * ly * lz / count / (4 / 3 * math.pi)) ** (1 / 3)
+    return f"""name: {name}
+domain: {{min: [0, 0, 0], max: [{lx}, {ly}, {lz}], periodic: [x, y]}}
+walls:
+  - {{name: bottom, point: [0, 0, 0], normal: [0, 0, 1]}}
+  - {{name: top, point: [0, 0, {lz}], normal: [0, 0, -1]}}
+particles:
+  density: 1
+  fixed: true
+  generate: {{count: {count}, radius: {radius:.6f}, solid_fraction: {solid_fraction}, seed: {seed}}}
+contact: {{friction: 0}}
+{liquid}time: {{dt: 1, steps: {steps}}}
+output: {{every: 1}}
+"""
 
 
 def mpirun_ok(wetcd_exe, n, args, timeout=900):

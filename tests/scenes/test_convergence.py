@@ -12,6 +12,7 @@ carries only about 70 % of the weight. The violation criterion keeps sweeping un
 force is the weight within 0.1 %.
 """
 import math
+from pathlib import Path
 
 import h5py
 import pytest
@@ -20,32 +21,13 @@ from wetcd_post.series import read_series
 
 N, R, DT = 40, 0.5, 0.01
 WEIGHT = N * 4.0 / 3.0 * math.pi * R**3  # rho = 1, g = 1
-BUDGET = 20000  # solver.max_iterations of both runs
-
-
-def column_scene(path, steps=1, every=1):
-    rows = ",\n    ".join(f"[0, 0, {R + 2 * R * k}, {R}]" for k in range(N))
-    path.write_text(f"""name: column
-domain: {{min: [-2, -2, 0], max: [2, 2, {2 * R * N + 4}]}}
-gravity: [0, 0, -1]
-particles:
-  density: 1
-  list: [
-    {rows}]
-walls:
-  - {{name: floor, point: [0, 0, 0], normal: [0, 0, 1]}}
-contact: {{friction: 0.3}}
-solver: {{max_iterations: {BUDGET}}}
-time: {{dt: {DT}, steps: {steps}}}
-output: {{every: {every}}}
-""")
-    return path
+BUDGET = 20000  # solver.max_iterations of column_40.yaml
+COLUMN = Path(__file__).with_name("column_40.yaml")  # the scene above, one step, a row a step
 
 
 def run_column(run_wetcd, tmp_path, name, *sets, steps=1, every=1):
-    scene = column_scene(tmp_path / f"{name}.yaml", steps, every)
     out = tmp_path / name
-    args = ["run", scene, "--output", out]
+    args = ["run", COLUMN, "--output", out, "--set", f"time.steps={steps}", "--set", f"output.every={every}"]
     for s in sets:
         args += ["--set", s]
     rc, stdout, err = run_wetcd(args)
@@ -134,8 +116,8 @@ def test_a_restart_between_rows_continues_capped_steps(run_wetcd, tmp_path):
     out.mkdir()
     for name in ("series.csv", "checkpoint_00000007.h5"):
         (out / name).write_bytes((tmp_path / "whole" / name).read_bytes())
-    scene = tmp_path / "whole.yaml"
-    args = ["run", scene, "--output", out, "--restart", out / "checkpoint_00000007.h5"]
+    args = ["run", COLUMN, "--output", out, "--restart", out / "checkpoint_00000007.h5",
+            "--set", "time.steps=20", "--set", "output.every=5"]
     for s in sets:
         args += ["--set", s]
     rc, stdout, err = run_wetcd(args)
@@ -154,9 +136,8 @@ def test_a_restart_between_rows_continues_capped_steps(run_wetcd, tmp_path):
     ("solver.check_every", "2.5", "whole number"),
 ])
 def test_bad_solver_keys_are_refused(run_wetcd, tmp_path, key, value, expect):
-    scene = column_scene(tmp_path / "bad.yaml")
     out = tmp_path / "out"
-    rc, stdout, err = run_wetcd(["run", scene, "--output", out, "--set", f"{key}={value}"])
+    rc, stdout, err = run_wetcd(["run", COLUMN, "--output", out, "--set", f"{key}={value}"])
     assert rc == 1, (rc, stdout, err)
     assert f"'{key}'" in err and expect in err, err
     assert not out.exists()

@@ -5,12 +5,11 @@ wall unknowns. profile.json lists the stages a run had (with their seconds) and,
 state was built. Each case is a short run of a small scene (a few seconds in all).
 """
 import json
-import math
 
 import h5py
 import pytest
 
-from pendular_scenes import PULL_SCENE, run_ok
+from pendular_scenes import PULL_SCENE, fixed_packing_yaml, run_ok
 
 DRY_STAGES = ["neighbour_search", "predict", "contact_solve", "integrate"]
 LIQUID_STAGES = {"capillary_cohesion", "bridge_update", "pore_forces", "pore_liquid", "funicular_motion",
@@ -82,21 +81,7 @@ def test_pendular_scene_builds_bridges_but_no_pore_network(run_wetcd, tmp_path):
 
 
 def fixed_packing(liquid):
-    lx, lz, n, phi = 6.0, 9.0, 60, 0.5
-    radius = 0.62 * (phi * lx * lx * lz / n / (4 / 3 * math.pi)) ** (1 / 3)
-    return f"""name: fixed
-domain: {{min: [0, 0, 0], max: [{lx}, {lx}, {lz}], periodic: [x, y]}}
-walls:
-  - {{name: bottom, point: [0, 0, 0], normal: [0, 0, 1]}}
-  - {{name: top, point: [0, 0, {lz}], normal: [0, 0, -1]}}
-particles:
-  density: 1
-  fixed: true
-  generate: {{count: {n}, radius: {radius:.6f}, solid_fraction: {phi}, seed: 5}}
-contact: {{friction: 0}}
-{liquid}time: {{dt: 1, steps: 3}}
-output: {{every: 1}}
-"""
+    return fixed_packing_yaml("fixed", 60, 0.5, (6.0, 6.0, 9.0), liquid, steps=3)
 
 
 def test_fixed_dry_packing_runs_no_stage_at_all(run_wetcd, tmp_path):

@@ -16,27 +16,13 @@ import pytest
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from pendular_scenes import MPIRUN, mpirun_ok, run_ok
+from pendular_scenes import MPIRUN, fixed_packing_yaml, mpirun_ok, run_ok
 
 
 def packing_scene(path, name, count, solid_fraction, size, seed=5, extra=""):
     """A fixed random packing between walls at z = 0 and z = size[2], periodic in x and y."""
-    lx, ly, lz = size
-    path.write_text(f"""name: {name}
-domain: {{min: [0, 0, 0], max: [{lx}, {ly}, {lz}], periodic: [x, y]}}
-walls:
-  - {{name: bottom, point: [0, 0, 0], normal: [0, 0, 1]}}
-  - {{name: top, point: [0, 0, {lz}], normal: [0, 0, -1]}}
-particles:
-  density: 1
-  fixed: true
-  generate: {{count: {count}, radius: {0.62 * (solid_fraction * lx * ly * lz / count / (4 / 3 * math.pi)) ** (1 / 3):.6f},
-             solid_fraction: {solid_fraction}, seed: {seed}}}
-contact: {{friction: 0}}
-liquid: {{model: pressure, surface_tension: 1, viscosity: 1, reservoir_pressure: -3{extra}}}
-time: {{dt: 1, steps: 1}}
-output: {{every: 1}}
-""")
+    liquid = f"liquid: {{model: pressure, surface_tension: 1, viscosity: 1, reservoir_pressure: -3{extra}}}\n"
+    path.write_text(fixed_packing_yaml(name, count, solid_fraction, size, liquid, seed=seed))
     return path
 
 

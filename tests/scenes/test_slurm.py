@@ -2,8 +2,10 @@
 (munged, slurmctld, slurmd on 127.0.0.1, all state in a temporary folder) runs a chain of two
 links. The first has a one-minute limit and asks for SIGUSR1 40 s before it (--signal=B:USR1@40),
 so it is signalled while wetcd runs, checkpoints and exits with code 3; the second (afterany)
-restarts from that checkpoint and finishes the scene (exit 0). Its end state must equal a plain
-mpirun restart from the same checkpoint bit for bit, and an uninterrupted `mpirun -n 2` run.
+restarts from that checkpoint and finishes the scene (exit 0). Its end state must equal an
+uninterrupted `mpirun -n 2` run bit for bit. (A plain mpirun restart from the same checkpoint is
+not run as well: restarts continue bitwise by test_restart_bitwise, so it could only differ
+where the chain already differs from the uninterrupted run; run it by hand to tell the two apart.)
 
 slurmctld looks at time limits and --signal times only every 30 s (PERIODIC_TIMEOUT; it logs
 "Testing job time limits" at debug2), and sends the signal at the first look past
@@ -321,19 +323,12 @@ def chain(slurm, wetcd_exe, tmp_path_factory):
     records = [ended[i] for i in ids]
     codes = [job_exit_code(slurm, i, o) for i, o in zip(ids, slurm.job_outputs)]
 
-    # The first link's checkpoint, restarted outside Slurm.
     stopped = sorted(out.glob("checkpoint_*.h5"))
-    plain = tmp / "plain"
-    plain.mkdir()
-    t_plain = 0.0
-    if len(stopped) == 2:
-        shutil.copy(stopped[0], plain)
-        t_plain = mpirun2(wetcd_exe, ["run", scene, "--output", plain, "--restart", plain / stopped[0].name])
     print(f"\nscene: {STEPS} steps; uninterrupted mpirun -n 2: {t_whole:.1f} s; chain of 2 jobs "
           f"(submit to end): {t_chain:.1f} s, links ran {[r.get('RunTime') for r in records]}, exit codes "
-          f"{codes}, first stopped at {stopped[0].name if stopped else None}; plain restart: {t_plain:.1f} s; "
+          f"{codes}, first stopped at {stopped[0].name if stopped else None}; "
           f"fixture total {time.time() - t_start:.1f} s")
-    return dict(ids=ids, codes=codes, records=records, steps=STEPS, out=out, plain=plain,
+    return dict(ids=ids, codes=codes, records=records, steps=STEPS, out=out,
                 whole=tmp / "whole", outputs=slurm.job_outputs, slurm=slurm)
 
 
@@ -364,13 +359,6 @@ def test_second_link_restarts_from_the_newest_checkpoint_and_finishes(chain):
     with h5py.File(final, "r") as f:
         assert int(f.attrs["step"]) == chain["steps"]
     assert not list(chain["out"].glob("*.tmp"))
-
-
-def test_chain_equals_a_plain_restart_from_the_same_checkpoint_bitwise(chain):
-    name = f"checkpoint_{chain['steps']:08d}.h5"
-    a, b = particles(chain["out"] / name), particles(chain["plain"] / name)
-    for k in a:
-        assert np.array_equal(a[k], b[k]), k
 
 
 def test_chain_matches_the_uninterrupted_run_bitwise(chain):

@@ -158,6 +158,8 @@ class PressureImbibition {
   void solve_unknowns(double dt);   // one pass's system on the unknowns alone
   void solve_all_rows(double dt);   // ... on the rows of select_rows()
   void count_solve(const PressureSolveResult& res);
+  // Gathers the solved rows onto every rank and sets the pressure of their unknown cells.
+  void spread_solution(const std::vector<std::uint32_t>& cell_of_row);
   double compute_fluxes(double dt);  // into delta_; largest relative content change
   void move_fluxes();                // commits delta_
   void update_fronts();
