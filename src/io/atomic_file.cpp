@@ -1,5 +1,8 @@
 #include "wetcd/io/atomic_file.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <cerrno>
 #include <cstring>
 #include <exception>
@@ -19,13 +22,37 @@ void remove_quietly(const std::string& file) {
   fs::remove(file, ignored);
 }
 
-// Empty on success, else what went wrong; the temporary is removed when the rename failed.
+// Empty once what was written to the file (or, for a directory, its entries) is on the disk,
+// else what went wrong. A rename can reach the disk before the data of the file it names (a new
+// name on ext4, XFS, parallel file systems): after a crash of the node the checkpoint would be
+// there, complete by its metadata, with blocks of zeros. A killed process alone loses nothing
+// (the kernel still writes its pages), so this is for crashes and power loss.
+std::string flush_to_disk(const std::string& file, bool directory) {
+  const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC | (directory ? O_DIRECTORY : 0));
+  if (fd < 0) return "cannot open " + file + " to flush it to disk: " + std::strerror(errno);
+  const int status = ::fsync(fd);
+  const int cause = errno;
+  ::close(fd);
+  // EINVAL: a file system without synchronisation (nothing to wait for)
+  if (status == 0 || cause == EINVAL) return "";
+  return "cannot flush " + file + " to disk: " + std::strerror(cause);
+}
+
+std::string directory_of(const std::string& path) {
+  const fs::path parent = fs::path(path).parent_path();
+  return parent.empty() ? "." : parent.string();
+}
+
+// Empty on success, else what went wrong; the temporary is removed when the rename failed. The
+// directory is flushed too, so that the new name survives a crash once the caller reports it.
 std::string rename_onto(const std::string& temporary, const std::string& path) {
   std::error_code error;
   fs::rename(temporary, path, error);
-  if (!error) return "";
-  remove_quietly(temporary);
-  return "cannot rename " + temporary + " onto " + path + ": " + error.message();
+  if (error) {
+    remove_quietly(temporary);
+    return "cannot rename " + temporary + " onto " + path + ": " + error.message();
+  }
+  return flush_to_disk(directory_of(path), true);
 }
 
 }  // namespace
@@ -60,7 +87,13 @@ void replace_atomically(const std::string& path,
     remove_quietly(temporary);
     throw;
   }
-  const std::string problem = rename_onto(temporary, path);
+  // The data on the disk before the name: a name never survives a crash without its data.
+  std::string problem = flush_to_disk(temporary, false);
+  if (!problem.empty()) {
+    remove_quietly(temporary);
+    throw AtomicWriteError(path, problem);
+  }
+  problem = rename_onto(temporary, path);
   if (!problem.empty()) throw AtomicWriteError(path, problem);
 }
 
@@ -70,6 +103,10 @@ void replace_atomically(const std::string& path, const parallel::Communicator& c
   std::exception_ptr failure;
   try {
     write(temporary);
+    // Every rank flushes what it wrote (ranks on other nodes hold their own part in their own
+    // page cache); on one node the second flush finds nothing left to write.
+    const std::string problem = flush_to_disk(temporary, false);
+    if (!problem.empty()) throw AtomicWriteError(path, problem);
   } catch (...) {
     failure = std::current_exception();
   }

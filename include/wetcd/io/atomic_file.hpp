@@ -4,6 +4,8 @@
 // written under PATH.tmp, in the same directory so on the same file system, and renamed onto PATH
 // only once it is complete: a killed job or a failed write never leaves a half-written file under
 // the final name, and a file that was there before stays as it was until the rename replaces it.
+// The temporary is flushed to the disk (fsync) before the rename and the directory after it, so
+// that a crash of the node cannot leave the new name on a file whose data never reached the disk.
 // On any error the temporary is removed.
 #include <functional>
 #include <iosfwd>
