@@ -408,6 +408,14 @@ void write_state_file(const std::string& path, const StateRecord& s,
 StateRecord read_state_file(const std::string& path, const parallel::Communicator& comm) {
   std::string label = "state file " + path;
 
+  // A temporary was never renamed: its writer did not finish (the run was killed, at the latest
+  // between closing it and the rename), and nothing made it durable. Even where its content looks
+  // whole it is not a checkpoint.
+  const std::string tmp = temporary_path("");
+  if (path.size() >= tmp.size() && path.compare(path.size() - tmp.size(), tmp.size(), tmp) == 0)
+    throw InputError(label + ": is the temporary of a write that did not finish (a killed run leaves it " +
+                     "behind), not a checkpoint; restart from a file without " + tmp);
+
   // Rank 0 looks at the file first so that the common mistakes get a plain message, and tells
   // the others so that all ranks fail (or go on) together.
   enum Verdict : int { kFine, kMissing, kNotRegular, kNotHdf5 };

@@ -21,7 +21,8 @@ void write_state_file(const std::string& path, const StateRecord& s,
                       const parallel::Communicator& comm, bool checkpoint);
 
 // Collective; every rank gets the whole record. Throws wetcd::InputError naming the file and
-// what is wrong: missing, not HDF5, truncated, incomplete, missing or mis-shaped datasets.
+// what is wrong: a temporary (PATH.tmp, io/atomic_file.hpp), missing, not HDF5, truncated,
+// incomplete, missing or mis-shaped datasets.
 StateRecord read_state_file(const std::string& path, const parallel::Communicator& comm);
 
 
