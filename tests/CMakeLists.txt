@@ -38,9 +38,10 @@ set_tests_properties(scenes.test_pores PROPERTIES TIMEOUT 1800)
 # busy-polling ranks on two cores (Open MPI polls unless its own job oversubscribes), which made a
 # 60 s run of test_slurm pass 300 s beside test_restart_bitwise (CI of 2026-12-20); telling
 # Open MPI to yield instead (mpi_yield_when_idle) made test_pendular_mpi take 900 s instead of
-# 275 s. So they take turns, beside the one-rank tests.
+# 275 s. So they take turns, beside the one-rank tests. test_kills (SIGKILL during checkpoint
+# writes, issue 17) takes its turn too: its kills are timed against writes of a few ms.
 set_tests_properties(scenes.test_restart_bitwise scenes.test_slurm scenes.test_pendular_mpi scenes.test_triaxial
-                     scenes.test_solver_methods PROPERTIES RESOURCE_LOCK two_rank_runs)
+                     scenes.test_solver_methods scenes.test_kills PROPERTIES RESOURCE_LOCK two_rank_runs)
 # Every shipped scene restarted half way on 1 and 2 ranks: the funicular morphology and Haines
 # scenes generate 2000 grains each (about 2.5 minutes for their four cases beside a full run).
 set_tests_properties(scenes.test_restart_bitwise PROPERTIES TIMEOUT 1800)
@@ -51,7 +52,7 @@ set_tests_properties(scenes.test_restart_bitwise PROPERTIES TIMEOUT 1800)
 # test_mpi runs alone (RUN_SERIAL), so it goes before all others rather than wait for a free
 # machine in the middle of the run.
 foreach(timed test_mpi:100000 test_restart_bitwise:726 test_core_physics:682 test_pendular_mpi:355
-              test_slurm:352 test_pores:272 test_pendular:195 test_bad_input:68 test_triaxial:64
+              test_slurm:352 test_pores:272 test_pendular:195 test_kills:90 test_bad_input:68 test_triaxial:64
               test_liquid_in_files:55)
   string(REPLACE ":" ";" timed ${timed})
   list(GET timed 0 name)
