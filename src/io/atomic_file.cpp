@@ -103,10 +103,6 @@ void replace_atomically(const std::string& path, const parallel::Communicator& c
   std::exception_ptr failure;
   try {
     write(temporary);
-    // Every rank flushes what it wrote (ranks on other nodes hold their own part in their own
-    // page cache); on one node the second flush finds nothing left to write.
-    const std::string problem = flush_to_disk(temporary, false);
-    if (!problem.empty()) throw AtomicWriteError(path, problem);
   } catch (...) {
     failure = std::current_exception();
   }
@@ -117,7 +113,13 @@ void replace_atomically(const std::string& path, const parallel::Communicator& c
     if (failure) std::rethrow_exception(failure);
     throw AtomicWriteError(path, "another rank could not write " + temporary);
   }
-  std::string problem;
+  // Every rank flushes the file (ranks on other nodes hold their part in their own page cache; on
+  // one node the later flushes find nothing left), and all have before rank 0 gives it its name.
+  std::string problem = flush_to_disk(temporary, false);
+  if (comm.any(!problem.empty())) {
+    if (comm.rank() == 0) remove_quietly(temporary);
+    throw AtomicWriteError(path, problem.empty() ? "another rank could not flush " + temporary : problem);
+  }
   if (comm.rank() == 0) problem = rename_onto(temporary, path);
   comm.broadcast(problem);
   if (!problem.empty()) throw AtomicWriteError(path, problem);

@@ -49,10 +49,10 @@ void replace_atomically(const std::string& path,
                         const std::function<void(const std::string& temporary)>& write);
 
 // Collective over comm, for files every rank writes into (parallel HDF5): every rank calls
-// write(temporary); only when all of them have returned does rank 0 rename the file. When write
-// throws on any rank, rank 0 removes the temporary and every rank throws: the ranks whose write
-// threw rethrow their own exception, the others an AtomicWriteError. A failed rename throws
-// AtomicWriteError on every rank.
+// write(temporary); only when all of them have returned and flushed the file to the disk does
+// rank 0 rename it. When write throws on any rank, rank 0 removes the temporary and every rank
+// throws: the ranks whose write threw rethrow their own exception, the others an
+// AtomicWriteError. A failed flush or rename throws AtomicWriteError on every rank.
 void replace_atomically(const std::string& path, const parallel::Communicator& comm,
                         const std::function<void(const std::string& temporary)>& write);
 
