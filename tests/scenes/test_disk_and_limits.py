@@ -8,11 +8,14 @@ mount) is bad input: exit 1 before anything runs, nothing created. The mounts ne
 tmpfs); where mounting is not permitted those tests skip and say so, and every mount is undone in
 the fixture's teardown.
 """
+import fcntl
 import os
 import pty
 import select
 import shutil
+import struct
 import subprocess
+import termios
 from pathlib import Path
 
 import h5py
@@ -194,9 +197,12 @@ def test_progress_in_a_batch_log_is_one_line_per_row(tmp_path, run_wetcd):
         assert rate > 0, line
 
 
-def test_progress_on_a_terminal_is_updated_in_place(tmp_path, wetcd_exe):
+@pytest.mark.parametrize("columns", [0, 60])
+def test_progress_on_a_terminal_is_updated_in_place(columns, tmp_path, wetcd_exe):
     scene = write_scene(tmp_path, PROGRESS)
     master, slave = pty.openpty()
+    if columns:  # a terminal of 60 columns: the line is cut to 59, so that '\r' rewrites all of it
+        fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 24, columns, 0, 0))
     proc = subprocess.Popen([str(wetcd_exe), "run", str(scene), "--output", str(tmp_path / "out")],
                             stdin=subprocess.DEVNULL, stdout=slave, stderr=subprocess.PIPE)
     os.close(slave)
@@ -220,3 +226,7 @@ def test_progress_on_a_terminal_is_updated_in_place(tmp_path, wetcd_exe):
     assert [r.split()[1] for r in rows] == ["10/50", "20/50", "30/50", "40/50", "50/50"], progress
     assert all("\n" not in r for r in rows[:-1]) and rows[-1].endswith("\n"), progress
     assert all(" steps/s ETA " in r for r in rows), progress
+    if columns:
+        assert all(len(r.rstrip("\n")) == columns - 1 for r in rows), progress
+    else:  # no width known (a new pty has 0 columns): the whole line
+        assert all(" contacts=" in r for r in rows), progress
