@@ -142,11 +142,14 @@ def test_full_disk_in_the_series_stops_every_rank_with_whole_rows(ranks, mounts,
         command = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-n", str(ranks), *command]
     proc = subprocess.run(command, capture_output=True, text=True, timeout=120, stdin=subprocess.DEVNULL)
     assert proc.returncode == 2, (proc.returncode, proc.stdout, proc.stderr)
-    message = (f"wetcd: runtime failure: series {out}/series.csv: cannot write: No space left on device; "
-               "stopped at step 100; no checkpoint was written yet (the run starts afresh)\n")
+    # the rows' length varies with their wall_seconds, so where the disk is full does too
+    message = f"wetcd: runtime failure: series {out}/series.csv: cannot write: No space left on device; stopped at step "
     assert message in proc.stderr, proc.stderr
+    stopped = int(proc.stderr.split(message, 1)[1].split(";", 1)[0])
+    assert 50 < stopped < 200 and proc.stderr.count("wetcd: runtime failure") == 1, proc.stderr
+    assert f"stopped at step {stopped}; no checkpoint was written yet (the run starts afresh)\n" in proc.stderr
     lines = assert_whole_output(out)
-    assert [int(l.split(",")[0]) for l in lines[1:]] == list(range(100))
+    assert [int(l.split(",")[0]) for l in lines[1:]] == list(range(stopped))  # the failed row cut back
 
 
 def assert_refused_before_anything_runs(rc, stdout, err, message):
