@@ -39,6 +39,14 @@ set_target_properties(wetcd::metis PROPERTIES IMPORTED_LOCATION ${METIS_LIBRARY}
                       INTERFACE_INCLUDE_DIRECTORIES ${METIS_INCLUDE_DIR})
 find_package(GTest REQUIRED)
 
+# libFuzzer targets of the input readers (tests/fuzz/, scripts/fuzz.sh): a build folder of its
+# own (build-fuzz/, clang++-14) that compiles only the sources the readers need, so it is quick.
+option(WETCD_FUZZ "Build only the libFuzzer targets (clang, -fsanitize=fuzzer,address,undefined)" OFF)
+if(WETCD_FUZZ)
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
+
 # --- the library ----------------------------------------------------------------------------
 # Everything but main.cpp is the library libwetcd.a (target wetcd_lib, exported as wetcd::wetcd);
 # the executable, the unit tests, the benchmarks and outside projects link it.

@@ -4,6 +4,7 @@ set -euo pipefail
 packages=(build-essential cmake ninja-build pkg-config git
           petsc-dev libopenmpi-dev openmpi-bin libcgal-dev libgmp-dev libmpfr-dev libhdf5-openmpi-dev libmetis-dev
           libeigen3-dev libyaml-cpp-dev libgtest-dev python3-venv
+          clang-14 libfuzzer-14-dev
           slurm-wlm munge)
 missing=()
 for p in "${packages[@]}"; do

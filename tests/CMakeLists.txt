@@ -1,13 +1,20 @@
 # tests/unit/<module>/ mirrors src/<module>/; test_main.cpp stays at the top.
 file(GLOB_RECURSE UNIT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*.cpp)
-add_executable(unit_tests ${UNIT_SOURCES})
+# fuzz_harness.cpp: what the fuzz targets do with an input, so that the saved inputs of
+# tests/fuzz/regressions/ run in this build too (unit/fuzz/test_fuzz_regressions.cpp).
+add_executable(unit_tests ${UNIT_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_harness.cpp)
 target_link_libraries(unit_tests PRIVATE wetcd_lib GTest::gtest)
 target_compile_definitions(unit_tests PRIVATE ${WETCD_BUILD_DEFINITIONS})
-target_include_directories(unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_include_directories(unit_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support ${CMAKE_CURRENT_SOURCE_DIR}/fuzz)
 set_target_properties(unit_tests PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 include(GoogleTest)
 gtest_discover_tests(unit_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS unit)
+
+# The short fuzz run: builds build-fuzz/ (clang++-14, only the readers' sources) and runs each
+# libFuzzer target for FUZZ_SECONDS (scripts/fuzz.sh; the long run is `scripts/fuzz.sh --long`).
+add_test(NAME fuzz_short COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(fuzz_short PROPERTIES LABELS fuzz TIMEOUT 900 ENVIRONMENT "JOBS=1")
 
 # Scene-level and postproc tests in Python (pytest), against the built executable.
 set(WETCD_VENV_PYTHON ${PROJECT_SOURCE_DIR}/.venv/bin/python)

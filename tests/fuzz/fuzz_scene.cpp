@@ -1,0 +1,15 @@
+// libFuzzer target: YAML text through parse_scene (the key table, the checks, the typed scene).
+#include <cstdint>
+
+#include "fuzz_harness.hpp"
+#include "fuzz_support.hpp"
+
+extern "C" int LLVMFuzzerInitialize(int*, char***) {
+  wetcd::fuzz::start_mpi();  // the pendular keys may open the bridge table through parallel HDF5
+  return 0;
+}
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  (void)wetcd::fuzz::feed_scene(data, size);  // a refusal (InputError) is the expected outcome
+  return 0;
+}

@@ -1,0 +1,33 @@
+#include "fuzz_support.hpp"
+
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+
+#include "wetcd/parallel/mpi_scope.hpp"
+
+namespace wetcd::fuzz {
+
+void start_mpi() {
+  // Never finalised: libFuzzer ends the process from inside its loop.
+  static parallel::MpiScope* const scope = new parallel::MpiScope();
+  (void)scope;
+}
+
+const parallel::Communicator& world() {
+  static const parallel::Communicator comm(MPI_COMM_WORLD);
+  return comm;
+}
+
+const std::string& scratch() {
+  static const std::string dir = [] {
+    const char* base = std::filesystem::is_directory("/dev/shm") ? "/dev/shm" : std::getenv("TMPDIR");
+    std::string d = std::string(base ? base : "/tmp") + "/wetcd-fuzz-" + std::to_string(getpid());
+    std::filesystem::create_directories(d);
+    return d;
+  }();
+  return dir;
+}
+
+}  // namespace wetcd::fuzz
