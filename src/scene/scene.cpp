@@ -29,6 +29,24 @@ struct Context {
   }
 };
 
+// Every map key of the tree must be a plain scalar: the readers take keys as strings, and
+// yaml-cpp throws its own BadConversion for a key such as [x] or {a: 1} (found by fuzzing).
+void check_map_keys(const std::string& where, const YAML::Node& n, const std::string& path) {
+  if (n.IsMap()) {
+    for (const auto& kv : n) {
+      if (!kv.first.IsScalar()) {
+        YAML::Emitter e;
+        e << YAML::Flow << kv.first;
+        throw InputError(where + "key '" + (path.empty() ? std::string("(top level)") : path) +
+                         "': a key must be a plain name, got " + e.c_str());
+      }
+      check_map_keys(where, kv.second, path.empty() ? kv.first.Scalar() : path + "." + kv.first.Scalar());
+    }
+  } else if (n.IsSequence()) {
+    for (std::size_t k = 0; k < n.size(); ++k) check_map_keys(where, n[k], path + "[" + std::to_string(k) + "]");
+  }
+}
+
 std::string show(const YAML::Node& n) {
   if (n.IsScalar()) return "'" + n.Scalar() + "'";
   YAML::Emitter e;
@@ -256,6 +274,7 @@ void apply_override(const Context& ctx, YAML::Node root, const std::string& assi
   } catch (const YAML::Exception& e) {
     throw InputError(where + "the value is not valid YAML: " + e.msg);
   }
+  check_map_keys(where, value, key);
   (void)ctx;
   assign(where, root, key, value);
 }
@@ -626,6 +645,8 @@ Scene build(const Context& ctx, YAML::Node root, const std::string& scene_dir) {
   } else {
     const double n = std::round(t["end"].as<double>() / s.dt);
     if (n < 1) ctx.fail("time.end", "must be at least one time step");
+    // (a count beyond 2^63 steps would not convert: undefined behaviour, found by fuzzing)
+    if (!(n < 0x1p63)) ctx.fail("time.end", "end / dt is " + std::to_string(n) + " steps, expected fewer than 2^63");
     s.steps = static_cast<std::uint64_t>(n);
   }
   s.max_step_displacement = t["max_step_displacement"].as<double>();
@@ -773,6 +794,7 @@ Scene parse_scene(const std::string& yaml_text, const std::string& file, const s
     throw InputError(file + ": broken YAML at line " + std::to_string(e.mark.line + 1) + ", column " +
                      std::to_string(e.mark.column + 1) + ": " + e.msg);
   }
+  check_map_keys(file + ": ", root, "");
   const auto dir = std::filesystem::path(file).parent_path().string();
   Scene s = resolve(ctx, root, overrides, dir.empty() ? "." : dir);
   check_phases(ctx, s);

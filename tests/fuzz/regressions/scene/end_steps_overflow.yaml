@@ -1,0 +1,4 @@
+name: s
+domain: {min: [0, 0, 0], max: [4, 4, 4]}
+particles: {density: 2, list: [[2, 2, 1, 0.5]]}
+time: {dt: 1e-300, end: 1e300}
