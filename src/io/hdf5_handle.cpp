@@ -262,6 +262,7 @@ std::vector<T> Hdf5File::read(const std::string& dataset, const RowRange& rows) 
   hsize_t dims[2] = {0, 1};
   H5Sget_simple_extent_dims(file_space.get(), dims, nullptr);
   std::size_t columns = dimensions == 2 ? dims[1] : 1;
+  check_fits_file(dataset, dims[0], columns, sizeof(T));
   RowRange range = rows;
   range.total = dims[0];
   std::vector<T> values(rows.count * columns);
@@ -277,6 +278,20 @@ std::vector<T> Hdf5File::read(const std::string& dataset, const RowRange& rows) 
 template <Hdf5Number T>
 std::vector<T> Hdf5File::read(const std::string& dataset) const {
   return read<T>(dataset, all_rows(dataset_shape(dataset).rows));
+}
+
+// A damaged file may claim far more rows than it holds (HDF5 allocates a dataset's storage only
+// when it is written, so a small file can declare terabytes); reading them would allocate that
+// much memory (found by fuzzing). wetcd's files are not compressed: a dataset never holds more
+// bytes than the whole file.
+void Hdf5File::check_fits_file(const std::string& dataset, std::uint64_t rows, std::uint64_t columns,
+                               std::size_t value_size) const {
+  hsize_t file_size = 0;
+  if (H5Fget_filesize(id(), &file_size) < 0) fail(dataset, "cannot read the file's size");
+  if (columns > 0 && rows > file_size / value_size / columns)
+    fail(dataset, "claims " + std::to_string(rows) + " rows of " + std::to_string(columns) + " values (" +
+                      std::to_string(value_size) + " bytes each), more than the file's " +
+                      std::to_string(file_size) + " bytes: the file is damaged");
 }
 
 // ---- strings ------------------------------------------------------------------------------
@@ -337,6 +352,7 @@ std::vector<std::string> Hdf5File::read_strings(const std::string& dataset) cons
     std::size_t width = H5Tget_size(stored.get());
     DatatypeHandle memory = memory_string_type(stored.get(), width);
     if (width == 0 || !memory.valid()) fail(dataset, "cannot create the string type");
+    check_fits_file(dataset, rows, 1, width);
     std::vector<char> cells(rows * width);
     if (H5Dread(set.get(), memory.get(), H5S_ALL, H5S_ALL, collective_transfer_.get(),
                 cells.data()) < 0)

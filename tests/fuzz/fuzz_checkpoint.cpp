@@ -11,6 +11,6 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 }
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  (void)wetcd::fuzz::feed_checkpoint(data, size, wetcd::fuzz::scratch(), wetcd::fuzz::world());
+  wetcd::fuzz::report(wetcd::fuzz::feed_checkpoint(data, size, wetcd::fuzz::scratch(), wetcd::fuzz::world()));
   return 0;
 }

@@ -237,6 +237,20 @@ void write_structured(const std::string& path, Bytes& in) {
     if (choice == 8) kind = kind == Kind::F64 ? Kind::U64 : (kind == Kind::Str ? Kind::I32 : Kind::F64);
     if (choice == 9) rank = 3 - rank;                       // 1-D where 2-D is expected, or back
     if (choice == 10) columns += 1 + in.next() % 3, n += in.next() % 3;  // other columns, other rows
+    if (choice == 14 && !d.optional) {
+      // a dataset that claims 2^36+ rows: HDF5 allocates its storage only when it is written,
+      // so the file stays small while the reader is told of terabytes
+      n = (hsize_t(1) << 36) + in.next();
+      make_groups(file, d.path);
+      const hsize_t dims[2] = {n, columns};
+      const hid_t space = H5Screate_simple(rank, dims, nullptr);
+      const hid_t type = kind == Kind::Str ? H5Tcopy(H5T_C_S1) : H5Tcopy(memory_type(kind));
+      const hid_t set = H5Dcreate2(file, d.path, type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+      if (set >= 0) H5Dclose(set);
+      H5Tclose(type);
+      H5Sclose(space);
+      continue;
+    }
     write_dataset(file, d.path, kind, rank, n, columns, in);
   }
   H5Fclose(file);

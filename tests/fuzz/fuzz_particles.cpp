@@ -10,6 +10,6 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 }
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  (void)wetcd::fuzz::feed_particles(data, size, wetcd::fuzz::scratch());
+  wetcd::fuzz::report(wetcd::fuzz::feed_particles(data, size, wetcd::fuzz::scratch()));
   return 0;
 }

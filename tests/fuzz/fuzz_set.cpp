@@ -10,6 +10,6 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 }
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  (void)wetcd::fuzz::feed_set(data, size);  // a refusal (InputError) is the expected outcome
+  wetcd::fuzz::report(wetcd::fuzz::feed_set(data, size));  // a refusal (InputError) is the expected outcome
   return 0;
 }

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 
@@ -28,6 +29,11 @@ const std::string& scratch() {
     return d;
   }();
   return dir;
+}
+
+void report(const std::optional<std::string>& refusal) {
+  static const bool verbose = std::getenv("WETCD_FUZZ_VERBOSE") != nullptr;
+  if (verbose) std::fprintf(stderr, "%s\n", refusal ? ("refused: " + *refusal).c_str() : "accepted");
 }
 
 }  // namespace wetcd::fuzz

@@ -133,6 +133,9 @@ class Hdf5File {
   void write_rows(const std::string& dataset, const T* local, int dimensions, std::size_t columns,
                   const RowRange& rows);
   [[noreturn]] void fail(const std::string& object, const std::string& problem) const;
+  // Fails when rows x columns values of value_size bytes are more than the whole file holds.
+  void check_fits_file(const std::string& dataset, std::uint64_t rows, std::uint64_t columns,
+                       std::size_t value_size) const;
 
   std::string path_;
   parallel::Communicator comm_;

@@ -79,6 +79,17 @@ TEST(FuzzRegressions, SetInputsAreRefusedByKey) {
   expect_refusals("set", 2, [](const std::uint8_t* d, std::size_t n) { return wetcd::fuzz::feed_set(d, n); });
 }
 
+// Before the fix: a dataset that claims 2^36 rows (its storage never written, so the file is
+// 25 kB) made read_state_file allocate 512 GiB (std::bad_alloc, or the kernel's OOM killer).
+TEST(FuzzRegressions, CheckpointInputsAreRefusedByDataset) {
+  const wetcd::parallel::Communicator comm(MPI_COMM_WORLD);
+  const std::string scratch = scratch_dir().string();
+  expect_refusals("checkpoint", 1, [&](const std::uint8_t* d, std::size_t n) {
+    return wetcd::fuzz::feed_checkpoint(d, n, scratch, comm);
+  });
+  fs::remove_all(scratch);
+}
+
 // The harness itself: a checkpoint seed of the corpus is read, and the same file cut in half is
 // refused with a message naming it, so the fuzz target reaches read_state_file past the checks.
 TEST(FuzzHarness, CheckpointSeedIsReadAndItsTruncationRefused) {
