@@ -286,6 +286,9 @@ std::vector<T> Hdf5File::read(const std::string& dataset) const {
 // bytes than the whole file.
 void Hdf5File::check_fits_file(const std::string& dataset, std::uint64_t rows, std::uint64_t columns,
                                std::size_t value_size) const {
+  // Only a file opened to read: one being written may not have its size on disk yet.
+  unsigned intent = 0;
+  if (H5Fget_intent(id(), &intent) < 0 || (intent & H5F_ACC_RDWR)) return;
   hsize_t file_size = 0;
   if (H5Fget_filesize(id(), &file_size) < 0) fail(dataset, "cannot read the file's size");
   if (columns > 0 && rows > file_size / value_size / columns)
