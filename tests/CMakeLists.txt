@@ -11,10 +11,11 @@ include(GoogleTest)
 gtest_discover_tests(unit_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVERY_TIMEOUT 60
                      PROPERTIES LABELS unit)
 
-# The short fuzz run: builds build-fuzz/ (clang++-14, only the readers' sources) and runs each
-# libFuzzer target for FUZZ_SECONDS (scripts/fuzz.sh; the long run is `scripts/fuzz.sh --long`).
+# The short fuzz run: builds build-fuzz/ (clang++-14, only the readers' sources: 206 s of CPU from
+# scratch, docs/ECOSYSTEM.md) and runs each libFuzzer target 10 s (scripts/fuzz.sh; the long run
+# is `scripts/fuzz.sh --long`).
 add_test(NAME fuzz_short COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-set_tests_properties(fuzz_short PROPERTIES LABELS fuzz TIMEOUT 900 ENVIRONMENT "JOBS=1")
+set_tests_properties(fuzz_short PROPERTIES LABELS fuzz TIMEOUT 900 ENVIRONMENT "JOBS=2;FUZZ_SECONDS=10")
 
 # Scene-level and postproc tests in Python (pytest), against the built executable.
 set(WETCD_VENV_PYTHON ${PROJECT_SOURCE_DIR}/.venv/bin/python)
