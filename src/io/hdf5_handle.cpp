@@ -338,6 +338,7 @@ std::vector<std::string> Hdf5File::read_strings(const std::string& dataset) cons
     fail(dataset, "is not a 1-D dataset");
   hsize_t rows = 0;
   H5Sget_simple_extent_dims(space.get(), &rows, nullptr);
+  check_fits_file(dataset, rows, 1, 1);  // at least a byte a row, whatever the string type
   std::vector<std::string> out;
   out.reserve(rows);
   if (rows == 0) return out;

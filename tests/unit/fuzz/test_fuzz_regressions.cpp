@@ -80,11 +80,12 @@ TEST(FuzzRegressions, SetInputsAreRefusedByKey) {
 }
 
 // Before the fix: a dataset that claims 2^36 rows (its storage never written, so the file is
-// 25 kB) made read_state_file allocate 512 GiB (std::bad_alloc, or the kernel's OOM killer).
+// 16 to 25 kB) made read_state_file allocate that many values (512 GiB for /particles/id, the
+// row vector of /walls/name: std::bad_alloc, or the kernel's OOM killer).
 TEST(FuzzRegressions, CheckpointInputsAreRefusedByDataset) {
   const wetcd::parallel::Communicator comm(MPI_COMM_WORLD);
   const std::string scratch = scratch_dir().string();
-  expect_refusals("checkpoint", 1, [&](const std::uint8_t* d, std::size_t n) {
+  expect_refusals("checkpoint", 2, [&](const std::uint8_t* d, std::size_t n) {
     return wetcd::fuzz::feed_checkpoint(d, n, scratch, comm);
   });
   fs::remove_all(scratch);
