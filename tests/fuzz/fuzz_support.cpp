@@ -22,13 +22,19 @@ const parallel::Communicator& world() {
 }
 
 const std::string& scratch() {
-  static const std::string dir = [] {
+  // Never destroyed, so that the removal at exit can still read it.
+  static const std::string* const dir = [] {
     const char* base = std::filesystem::is_directory("/dev/shm") ? "/dev/shm" : std::getenv("TMPDIR");
-    std::string d = std::string(base ? base : "/tmp") + "/wetcd-fuzz-" + std::to_string(getpid());
-    std::filesystem::create_directories(d);
+    auto* d = new std::string(std::string(base ? base : "/tmp") + "/wetcd-fuzz-" + std::to_string(getpid()));
+    std::filesystem::create_directories(*d);
+    // tmpfs is memory: leave nothing behind when libFuzzer ends the run (a crash keeps it)
+    std::atexit([] {
+      std::error_code ignored;
+      std::filesystem::remove_all(scratch(), ignored);
+    });
     return d;
   }();
-  return dir;
+  return *dir;
 }
 
 void report(const std::optional<std::string>& refusal) {
