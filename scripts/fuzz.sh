@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # libFuzzer targets of the input readers (tests/fuzz/, docs/ECOSYSTEM.md "Fuzzing").
-#   bash scripts/fuzz.sh                 # build build-fuzz/, run each target FUZZ_SHORT_RUNS (1000) times from seed FUZZ_SEED (1)
+#   bash scripts/fuzz.sh                 # build build-fuzz/, run each target FUZZ_SHORT_RUNS (3000) times from seed FUZZ_SEED (1)
 #   bash scripts/fuzz.sh --long          # each target to 1e6 executions (FUZZ_RUNS; FUZZ_MAX_SECONDS caps it)
 #   bash scripts/fuzz.sh --long fuzz_set # only the named targets
 #   JOBS=1 bash scripts/fuzz.sh          # build parallelism (default 2)
@@ -47,16 +47,21 @@ export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 if [ "$mode" = long ]; then
   budget=(-runs="${FUZZ_RUNS:-1000000}" -max_total_time="${FUZZ_MAX_SECONDS:-0}")
 else
-  budget=(-seed="${FUZZ_SEED:-1}" -runs="${FUZZ_SHORT_RUNS:-1000}" -max_total_time="${FUZZ_SECONDS:-120}")
+  budget=(-seed="${FUZZ_SEED:-1}" -runs="${FUZZ_SHORT_RUNS:-3000}" -max_total_time="${FUZZ_SECONDS:-120}")
 fi
 failed=0
 for t in "${targets[@]}"; do
   name=${t#fuzz_}
   corpus="$build/corpus/$name" artifacts="$build/artifacts/$name/" log="$build/logs/$t.$mode.log"
+  # The short run starts from the checked-in seeds alone (what earlier runs added would change
+  # what it explores); its new entries are dropped.
+  [ "$mode" = short ] && corpus="$build/corpus/short/$name" && rm -rf "$corpus"
   mkdir -p "$corpus" "$artifacts" "$build/logs"
   # -timeout: an input that takes 10 s is a hang; -max_len: the seed checkpoints are a few kB
   # (16 kB: a mutated file must be able to grow past them).
   set +e
+  # The short run fuzzes checkpoints through the plan writer alone (fuzz_checkpoint.cpp says why).
+  [ "$mode" = short ] && export WETCD_FUZZ_PLANS_ONLY=1
   "$build/$t" "${budget[@]}" -timeout=10 -rss_limit_mb=2048 -max_len=32768 \
       -print_final_stats=1 -artifact_prefix="$artifacts" "$corpus" "tests/fuzz/corpus/$name" >"$log" 2>&1
   rc=$?

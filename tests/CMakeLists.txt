@@ -12,7 +12,7 @@ gtest_discover_tests(unit_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVER
                      PROPERTIES LABELS unit)
 
 # The short fuzz run: builds build-fuzz/ (clang++-14, only the readers' sources: 206 s of CPU from
-# scratch, docs/ECOSYSTEM.md) and runs each libFuzzer target 1000 times from a fixed seed
+# scratch, docs/ECOSYSTEM.md) and runs each libFuzzer target 3000 times from a fixed seed
 # (scripts/fuzz.sh; the long run is `scripts/fuzz.sh --long`).
 add_test(NAME fuzz_short COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(fuzz_short PROPERTIES LABELS fuzz TIMEOUT 900 ENVIRONMENT "JOBS=2")
