@@ -1,7 +1,7 @@
 """Renders a wetcd output directory with ParaView (pvbatch or pvpython, 5.11):
 
     pvbatch postproc/paraview/render.py OUT [--time T] [--prefix P] [--report R.json]
-    xvfb-run -a pvbatch postproc/paraview/render.py OUT      # without a display (Debian's build)
+    xvfb-run -a -s "-noreset -screen 0 1024x768x24" pvbatch postproc/paraview/render.py OUT      # without a display (Debian's build)
 
 writes P_grains.png (the grains of snapshots.xdmf as spheres of their radius, coloured by speed)
 and, where OUT has a pores.xdmf, P_liquid.png (the pore cells holding liquid, state >= 1,
@@ -33,7 +33,13 @@ def colour_by(display, view, array, association, title):
     bar.ComponentTitle = ""
 
 
-def save(view, path):
+def render(source, t, array, association, title, path):
+    """Shows `source` at time t in a view of its own, coloured by `array`, and saves it to path."""
+    view = pv.CreateView("RenderView")
+    view.ViewTime = t
+    view.OrientationAxesVisibility = 0
+    display = pv.Show(source, view)
+    colour_by(display, view, array, association, title)
     view.ResetCamera()
     pv.Render(view)
     pv.SaveScreenshot(path, view, ImageResolution=[800, 600])
@@ -53,12 +59,7 @@ def grains(out, wanted, path, report):
     spheres.GlyphMode = "All Points"
     spheres.GlyphType.ThetaResolution = 16
     spheres.GlyphType.PhiResolution = 16
-    view = pv.CreateView("RenderView")
-    view.ViewTime = t
-    view.OrientationAxesVisibility = 0
-    display = pv.Show(spheres, view)
-    colour_by(display, view, "speed", "POINTS", f"grain speed at t = {t:g}")
-    save(view, path)
+    render(spheres, t, "speed", "POINTS", f"grain speed at t = {t:g}", path)
     speed.UpdatePipeline(t)
     report.update(time=t, grains=speed.GetDataInformation().GetNumberOfPoints(),
                   speed_range=list(speed.PointData["speed"].GetRange()))
@@ -69,12 +70,7 @@ def liquid(out, wanted, path, report):
     t = last_time(pores, wanted)
     wet = pv.Threshold(registrationName="liquid cells", Input=pores, Scalars=["CELLS", "state"],
                        LowerThreshold=1, UpperThreshold=1e9)
-    view = pv.CreateView("RenderView")
-    view.ViewTime = t
-    view.OrientationAxesVisibility = 0
-    display = pv.Show(wet, view)
-    colour_by(display, view, "pressure", "CELLS", f"liquid pressure at t = {t:g}")
-    save(view, path)
+    render(wet, t, "pressure", "CELLS", f"liquid pressure at t = {t:g}", path)
     wet.UpdatePipeline(t)
     report.update(pores_time=t, liquid_cells=wet.GetDataInformation().GetNumberOfCells(),
                   pressure_range=list(wet.CellData["pressure"].GetRange()))

@@ -42,7 +42,10 @@ def rendered(tmp_path_factory, wetcd_exe):
     assert run.returncode == 0, run.stderr[-2000:]
     command = [PVBATCH, str(RENDER), str(out), "--report", str(tmp / "report.json")]
     if not os.environ.get("DISPLAY"):
-        command = ["xvfb-run", "-a", "-s", "-screen 0 1024x768x24"] + command
+        # -noreset: by default Xvfb resets when its last client leaves, and a client that
+        # connects during the reset is refused; pvbatch's own first, short connection made its
+        # render window fail so in 3 of 8 runs ("bad X server connection"; 0 of 12 with it).
+        command = ["xvfb-run", "-a", "-s", "-noreset -screen 0 1024x768x24"] + command
     pv = subprocess.run(command, capture_output=True, text=True, timeout=300, stdin=subprocess.DEVNULL)
     assert pv.returncode == 0, (pv.stdout[-2000:], pv.stderr[-3000:])
     return out, json.loads((tmp / "report.json").read_text())
