@@ -15,7 +15,8 @@ gtest_discover_tests(unit_tests WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} DISCOVER
 # scratch, docs/ECOSYSTEM.md) and runs each libFuzzer target 3000 times from a fixed seed
 # (scripts/fuzz.sh; the long run is `scripts/fuzz.sh --long`).
 add_test(NAME fuzz_short COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
-set_tests_properties(fuzz_short PROPERTIES LABELS fuzz TIMEOUT 900 ENVIRONMENT "JOBS=2")
+# COST: its build (about 200 s of CPU) is best started early, beside the long scene tests.
+set_tests_properties(fuzz_short PROPERTIES LABELS fuzz TIMEOUT 900 ENVIRONMENT "JOBS=2" COST 300)
 
 # Scene-level and postproc tests in Python (pytest), against the built executable.
 set(WETCD_VENV_PYTHON ${PROJECT_SOURCE_DIR}/.venv/bin/python)
