@@ -47,6 +47,8 @@ STEPS = {
     # (triaxial, which then goes through two phase ends; the whole run stops in the compression)
     # moving grains with liquid clusters: the network is rebuilt at the checkpoint of the half
     "tests/scenes/funicular_moving.yaml": 20,
+    # the 40-grain column of test_convergence: a solve of many sweeps each step
+    "tests/scenes/column_40.yaml": 20,
     "tests/scenes/protocol_lid.yaml": 100,
     "tests/scenes/triaxial_protocol.yaml": 200,
 }
