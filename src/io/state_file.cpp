@@ -5,6 +5,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -71,7 +72,43 @@ std::string layout_problem(const StateRecord& s, bool film_in_file, bool glue_in
   return "";
 }
 
-void write_datasets(Hdf5File& file, const StateRecord& s, bool film_in_file, bool glue_in_file) {
+// What write_datasets writes through: into an HDF5 file, or nowhere (file null), counting this
+// rank's bytes either way, so that the room checked for a file comes from the same list of
+// datasets as the file itself. (The collectives that decide which datasets exist run alike.)
+class DatasetWriter {
+ public:
+  DatasetWriter(Hdf5File* file, const parallel::Communicator& comm) : file_(file), comm_(comm) {}
+  const parallel::Communicator& comm() const { return comm_; }
+  std::uint64_t bytes() const { return bytes_; }
+  void create_group(const std::string& group) {
+    if (file_) file_->create_group(group);
+  }
+  template <Hdf5Number T>
+  void write_1d(const std::string& dataset, std::span<const T> local, const RowRange& rows) {
+    bytes_ += local.size() * sizeof(T);
+    if (file_) file_->write_1d<T>(dataset, local, rows);
+  }
+  template <Hdf5Number T>
+  void write_2d(const std::string& dataset, std::span<const T> local, std::size_t columns, const RowRange& rows) {
+    bytes_ += local.size() * sizeof(T);
+    if (file_) file_->write_2d<T>(dataset, local, columns, rows);
+  }
+  void write_strings(const std::string& dataset, const std::vector<std::string>& local, const RowRange& rows) {
+    if (file_) return file_->write_strings(dataset, local, rows);
+    // As Hdf5File stores them: one width for all rows, the longest string over all ranks.
+    std::uint64_t longest = 1;
+    for (const std::string& n : local) longest = std::max<std::uint64_t>(longest, n.size());
+    bytes_ += local.size() * comm_.max(longest);
+  }
+
+ private:
+  Hdf5File* file_;
+  const parallel::Communicator& comm_;
+  std::uint64_t bytes_ = 0;
+};
+
+// The one list of a state file's datasets.
+void write_datasets(DatasetWriter& file, const StateRecord& s, bool film_in_file, bool glue_in_file) {
   const parallel::Communicator& comm = file.comm();
   const RowRange particles = distribute_rows(comm, s.id.size());
   file.create_group("/particles");
@@ -167,39 +204,19 @@ void write_datasets(Hdf5File& file, const StateRecord& s, bool film_in_file, boo
   file.write_1d<std::int32_t>("/decomposition/bin_owner", s.bin_owner, bins);
 }
 
-template <class... Vectors>
-std::uint64_t bytes_of(const Vectors&... v) {
-  return (std::uint64_t(0) + ... + std::uint64_t(v.size() * sizeof(typename Vectors::value_type)));
-}
-
-// The bytes of this rank's datasets: the file holds the sum over ranks plus HDF5's metadata.
-std::uint64_t record_bytes(const StateRecord& s) {
-  std::uint64_t names = 0;
-  for (const std::string& n : s.wall_name) names += n.size() + 1;
-  return names + bytes_of(s.id, s.position, s.velocity, s.angular_velocity, s.radius, s.film_volume, s.glued_wall,
-                          s.contact_ids, s.contact_impulse, s.bridge_ids, s.bridge_volume, s.bridge_pressure,
-                          s.bridge_force, s.bridge_alive, s.bridge_cluster) +
-         bytes_of(s.cluster_volume, s.cluster_pressure, s.cluster_radius, s.cluster_trapped_gas, s.cluster_morphology,
-                  s.cluster_pores, s.cluster_throats, s.cluster_menisci, s.cluster_bridges, s.cluster_of_face,
-                  s.cluster_of_cell, s.cluster_cell_gas, s.cluster_source_volume) +
-         bytes_of(s.pore_vertex_position, s.pore_vertex_grain, s.pore_cell_vertex, s.pore_cell_volume,
-                  s.pore_cell_state, s.pore_cell_saturation, s.pore_cell_content, s.pore_cell_pressure,
-                  s.pore_cell_centre, s.pore_face_cells, s.pore_face_area, s.pore_face_r_eff,
-                  s.pore_face_conductance, s.pore_face_meniscus_radius, s.pore_reservoir_inflow,
-                  s.pore_cell_cluster_volume) +
-         bytes_of(s.wall_contact_particle, s.wall_contact_wall, s.wall_contact_impulse, s.wall_position,
-                  s.wall_velocity, s.wall_force, s.wall_initial_position, s.bin_owner);
-}
-
 // HDF5 1.10 cannot survive a write that fails for want of space: the file it fails to close
-// stays registered, freed, and the library's clean-up at MPI finalisation crashes on it. So the file's
-// room is claimed on disk first (posix_fallocate of the temporary, which the HDF5 file then
-// replaces): a full disk or a file-size limit is then an error before HDF5 writes a byte.
+// stays registered, freed, and the library's clean-up at MPI finalisation crashes on it. So the
+// room is checked on disk first: posix_fallocate of the temporary proves the file's size is free
+// (a full disk or a file-size limit is then an error before HDF5 writes a byte). It does not hold
+// the room: the HDF5 create truncates the temporary, so a disk that another process fills in
+// between can still fail the write (docs/VALIDATION.md, "Full disks").
 // Collective; throws AtomicWriteError (removing the temporary) when the room is not there.
 void reserve_room(const std::string& path, const std::string& temporary, const StateRecord& s,
-                  const parallel::Communicator& comm) {
+                  bool film_in_file, bool glue_in_file, const parallel::Communicator& comm) {
+  DatasetWriter count(nullptr, comm);
+  write_datasets(count, s, film_in_file, glue_in_file);
   // The metadata of a state file: 13.8 kB for a dry scene of 2 grains; 64 KiB and 1 % cover it.
-  const std::uint64_t data = comm.sum(record_bytes(s));
+  const std::uint64_t data = comm.sum(count.bytes());
   const std::uint64_t bytes = data + data / 100 + 65536;
   std::string problem;
   if (comm.rank() == 0) {
@@ -444,11 +461,12 @@ void write_state_file(const std::string& path, const StateRecord& s,
 
   // Only once every rank has closed its view of the file may it appear under its final name.
   try {
-    reserve_room(path, temporary_path(path), s, comm);
+    reserve_room(path, temporary_path(path), s, has_film, has_glue, comm);
     replace_atomically(path, comm, [&](const std::string& temporary) {
       Hdf5File file(temporary, comm, Hdf5File::Mode::CreateTruncate);
       write_root_attributes(file, s, kind);
-      write_datasets(file, s, has_film, has_glue);
+      DatasetWriter writer(&file, comm);
+      write_datasets(writer, s, has_film, has_glue);
       // Last, so that a reader finding it knows every dataset before it was written.
       file.write_attribute<std::uint32_t>("/", "complete", kComplete);
       file.close();
@@ -458,6 +476,12 @@ void write_state_file(const std::string& path, const StateRecord& s,
   } catch (const AtomicWriteError& e) {
     throw RuntimeFailure("cannot write " + kind + " " + path + ": " + e.detail());
   }
+}
+
+std::uint64_t state_file_data_bytes(const StateRecord& s, const parallel::Communicator& comm) {
+  DatasetWriter count(nullptr, comm);
+  write_datasets(count, s, comm.any(!s.film_volume.empty()), comm.any(!s.glued_wall.empty()));
+  return comm.sum(count.bytes());
 }
 
 StateRecord read_state_file(const std::string& path, const parallel::Communicator& comm) {

@@ -2,6 +2,7 @@
 // Snapshots and checkpoints: one HDF5 file holding a StateRecord in the layout of CONTRACT.md
 // ("HDF5 snapshot and checkpoint layout"), plus the root attributes scene_hash, scene_name,
 // kind ("snapshot" / "checkpoint") and complete.
+#include <cstdint>
 #include <string>
 #include <type_traits>
 
@@ -24,6 +25,10 @@ void write_state_file(const std::string& path, const StateRecord& s,
 // what is wrong: a temporary (PATH.tmp, io/atomic_file.hpp), missing, not HDF5, truncated,
 // incomplete, missing or mis-shaped datasets.
 StateRecord read_state_file(const std::string& path, const parallel::Communicator& comm);
+
+// The bytes of the datasets write_state_file writes for this record, summed over the ranks
+// (collective): what the room checked before a write is made of, plus HDF5's metadata.
+std::uint64_t state_file_data_bytes(const StateRecord& s, const parallel::Communicator& comm);
 
 
 }  // namespace wetcd::io

@@ -245,6 +245,80 @@ TEST_F(IoTest, StateFileRoundTripIsBitwise) {
   h5.close();
 }
 
+// The room a state file checks for before it is written comes from the same list of datasets as
+// the file (state_file_data_bytes): here it must equal what HDF5 itself stored for the datasets
+// of a record with every group (particles with film and glue, contacts, bridges with clusters,
+// clusters, pores, wall contacts, walls), all rows on rank 0.
+TEST_F(IoTest, DataBytesEqualTheStorageOfEveryDataset) {
+  StateRecord s;
+  s.ranks = world_size();
+  if (world_rank() == 0) {
+    s = make_record(37, 11, 5, 3, true, 9);
+    std::mt19937_64 rng(4);
+    s.glued_wall.assign(37, -1);
+    const std::size_t b = 13, nk = 4, nf = 29, nc = 17, nv = 23;
+    for (std::size_t i = 0; i < b; ++i) s.bridge_ids.insert(s.bridge_ids.end(), {i, i + 1});
+    s.bridge_volume = random_bits(rng, b);
+    s.bridge_pressure = random_bits(rng, b);
+    s.bridge_force = random_bits(rng, b);
+    s.bridge_alive.assign(b, 1);
+    s.bridge_cluster.assign(b, -1);
+    s.has_clusters = true;
+    for (auto* v : {&s.cluster_volume, &s.cluster_pressure, &s.cluster_radius, &s.cluster_trapped_gas})
+      *v = random_bits(rng, nk);
+    for (auto* v : {&s.cluster_morphology, &s.cluster_pores, &s.cluster_throats, &s.cluster_menisci,
+                    &s.cluster_bridges})
+      v->assign(nk, 2);
+    s.cluster_of_face.assign(nf, 1);
+    s.cluster_of_cell.assign(nc, 0);
+    s.cluster_cell_gas = random_bits(rng, nc);
+    s.cluster_source_volume = {0.5};
+    s.has_pores = true;
+    s.pore_vertex_position = random_bits(rng, 3 * nv);
+    s.pore_vertex_grain.assign(nv, 3);
+    s.pore_cell_vertex.assign(4 * nc, 1);
+    for (auto* v : {&s.pore_cell_volume, &s.pore_cell_saturation, &s.pore_cell_content, &s.pore_cell_pressure,
+                    &s.pore_cell_cluster_volume})
+      *v = random_bits(rng, nc);
+    s.pore_cell_state.assign(nc, 1);
+    s.pore_cell_centre = random_bits(rng, 3 * nc);
+    s.pore_face_cells.assign(2 * nf, 0);
+    for (auto* v : {&s.pore_face_area, &s.pore_face_r_eff, &s.pore_face_conductance, &s.pore_face_meniscus_radius})
+      *v = random_bits(rng, nf);
+    s.pore_reservoir_inflow = {0.25};
+    s.wall_initial_position = random_bits(rng, 9);
+    s.bin_owner.assign(8, 0);
+  } else {
+    s.has_clusters = s.has_pores = true;  // the other ranks hold no rows
+  }
+  const std::string path = file("checkpoint_00000001.h5");
+  write_state_file(path, s, world(), true);
+  const std::uint64_t counted = state_file_data_bytes(s, world());
+
+  std::uint64_t stored = 0, datasets = 0;
+  const hid_t h5 = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  ASSERT_GE(h5, 0);
+  struct Sum {
+    std::uint64_t* bytes;
+    std::uint64_t* count;
+  } sum{&stored, &datasets};
+  H5Ovisit(h5, H5_INDEX_NAME, H5_ITER_NATIVE,
+           [](hid_t object, const char* name, const H5O_info_t* info, void* data) -> herr_t {
+             if (info->type != H5O_TYPE_DATASET) return 0;
+             const hid_t set = H5Dopen2(object, name, H5P_DEFAULT);
+             auto* sum = static_cast<Sum*>(data);
+             *sum->bytes += H5Dget_storage_size(set);
+             ++*sum->count;
+             H5Dclose(set);
+             return 0;
+           },
+           &sum);
+  H5Fclose(h5);
+  // 7 particles, 2 contacts, 6 bridges, 13 clusters, 16 pores, 3 wall contacts, 5 walls, 1 decomposition
+  EXPECT_EQ(datasets, 53u);
+  EXPECT_EQ(counted, stored);
+}
+
 TEST_F(IoTest, DrySnapshotWithContactsRoundTrips) {
   const StateRecord all = make_record(13, 20, 0, 0, false, 2);
   const std::string path = file("snap_00000007.h5");
