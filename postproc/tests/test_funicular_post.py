@@ -108,3 +108,15 @@ def test_liquid_balance_against_hand_worked_rows(tmp_path):
     assert list(r["rebuilds"]) == [0, 3, 7]
     png = plot_liquid_balance([tmp_path])
     assert png == tmp_path / "liquid_balance.png" and png.stat().st_size > 10000
+
+
+def test_figures_of_the_hand_made_runs(tmp_path):
+    """Figs. 13, 15 and 16 drawn from the hand-made series above (the PNGs exist; conftest checks
+    that each title names the scene and each axis label carries its unit)."""
+    from wetcd_post.funicular import plot_haines, plot_morphology, plot_trimer
+
+    trimers = [trimer_dir(tmp_path, 31, 3), trimer_dir(tmp_path, 32, 2)]
+    test_morphology_shares_over_n_bridge(tmp_path)
+    test_haines_jumps_are_drops_while_liquid_is_added(tmp_path)
+    for png in (plot_trimer(trimers), plot_morphology(tmp_path / "m"), plot_haines(tmp_path / "h")):
+        assert png.stat().st_size > 10_000

@@ -267,3 +267,11 @@ def test_cli_diffusion_and_liquid(sheared_dir, tmp_path):
     assert data[:8] == PNG_SIGNATURE and len(data) > 10_000
     r = cli("diffusion", sheared_dir, "--wall", "no_such_wall")
     assert r.returncode == 1 and "no_such_wall" in r.stderr
+
+
+def test_profile_figure_in_process(sheared_dir, tmp_path):
+    """The liquid profiles drawn in this process, so that conftest checks its title and units."""
+    from wetcd_post.liquid import plot_liquid_profiles
+
+    png = plot_liquid_profiles(sheared_dir, tmp_path / "p.png", snapshots=3, bins=10)
+    assert png.read_bytes()[:8] == PNG_SIGNATURE

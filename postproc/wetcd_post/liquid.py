@@ -20,6 +20,7 @@ from typing import List, Mapping, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from .snapshot import Snapshot, list_snapshots, read_snapshot
+from .plots import title_scenes
 
 PathLike = Union[str, os.PathLike]
 SnapshotLike = Union[Snapshot, str, os.PathLike]
@@ -516,9 +517,9 @@ def plot_liquid_profiles(directory: PathLike, png: Optional[PathLike] = None,
     profiles = directory_profiles(directory, bins=bins, zrange=zrange, snapshots=snapshots)
     d = Path(directory)
     png = Path(png) if png is not None else d / "liquid_profiles.png"
-    panels = (("liquid_volume", "liquid per grain (film + bridges/2)"),
-              ("bridge_volume", "bridge volume per grain Q"),
-              ("velocity_x", "mean velocity $v_x$"))
+    panels = (("liquid_volume", "liquid per grain, film + bridges/2 [length³]"),
+              ("bridge_volume", "bridge volume per grain Q [length³]"),
+              ("velocity_x", "mean velocity $v_x$ [length/time]"))
     fig, axes = plt.subplots(1, 3, figsize=(13.0, 5.0), sharey=True)
     colours = plt.cm.viridis(np.linspace(0.0, 0.9, len(profiles)))
     for prof, colour in zip(profiles, colours):
@@ -528,9 +529,9 @@ def plot_liquid_profiles(directory: PathLike, png: Optional[PathLike] = None,
     for ax, (_, label) in zip(axes, panels):
         ax.set_xlabel(label)
         ax.grid(True, alpha=0.3)
-    axes[0].set_ylabel("height z")
+    axes[0].set_ylabel("height z [length]")
     axes[0].legend(fontsize="small")
-    fig.suptitle(f"{d.name or d}: profiles over height, {len(profiles[0].centres)} bins")
+    title_scenes(fig, [d], f"profiles over height, {len(profiles[0].centres)} bins")
     fig.tight_layout()
     png.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(png, dpi=120)

@@ -39,6 +39,12 @@ LOG_COLUMNS = {"kinetic_energy", "residual"}
 AXES = {"x": 0, "y": 1, "z": 2}
 
 
+def title_scenes(fig, directories: Sequence[PathLike], what: str) -> None:
+    """A figure's title naming the scene(s) of its run directories: ``scene NAME: what``."""
+    names = list(dict.fromkeys(scene_name(d) for d in directories))
+    fig.suptitle(f"scene{'s' if len(names) > 1 else ''} {', '.join(names)}: {what}")
+
+
 def column_label(column: str) -> str:
     """A column's name with its unit, e.g. ``wall.floor.force [force]``."""
     if column in COLUMN_UNITS:

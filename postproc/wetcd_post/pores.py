@@ -18,6 +18,7 @@ import h5py
 import numpy as np
 
 from .liquid import bin_index, height_bin_edges, pick_evenly
+from .plots import title_scenes
 from .series import read_series, series_path
 from .snapshot import _decode, list_snapshots
 
@@ -275,11 +276,11 @@ def plot_imbibition(directory: PathLike, png: Optional[PathLike] = None,
     # (a) front and saturated pores
     ax = fig.add_subplot(top[0])
     ax.plot(hist.time, hist.front_height, "C0.-", label="front height")
-    ax.set_xlabel("time")
-    ax.set_ylabel("front height", color="C0")
+    ax.set_xlabel("time [time]")
+    ax.set_ylabel("front height [length]", color="C0")
     ax2 = ax.twinx()
     ax2.plot(hist.time, hist.saturated_pores, "C1.-", label="saturated pores")
-    ax2.set_ylabel("saturated pores", color="C1")
+    ax2.set_ylabel("saturated pores [-]", color="C1")
     lines = ax.get_lines() + ax2.get_lines()
     ax.legend(lines, [ln.get_label() for ln in lines], fontsize="small")
     ax.set_title("(a) imbibition front")
@@ -293,8 +294,8 @@ def plot_imbibition(directory: PathLike, png: Optional[PathLike] = None,
     gap = np.abs(hist.liquid_volume - hist.reservoir_inflow)
     gap = gap[np.isfinite(gap)]
     ax.set_title("(b) liquid balance" + (f", max |diff| = {gap.max():.3g}" if gap.size else ""))
-    ax.set_xlabel("time")
-    ax.set_ylabel("volume")
+    ax.set_xlabel("time [time]")
+    ax.set_ylabel("volume [length³]")
     ax.legend(fontsize="small", loc="upper left")
     ax.grid(True, alpha=0.3)
 
@@ -309,10 +310,10 @@ def plot_imbibition(directory: PathLike, png: Optional[PathLike] = None,
         ok = np.isfinite(sat)  # join the bins that hold cells, skipping empty (NaN) ones
         ax.plot(sat[ok], z[ok], "o-", ms=3, lw=1.2, color=colour)
     sm = ScalarMappable(norm=Normalize(t0, t1), cmap=cmap_t)
-    fig.colorbar(sm, ax=ax, label="time")
+    fig.colorbar(sm, ax=ax, label="time [time]")
     ax.set_xlim(-0.02, 1.02)
-    ax.set_xlabel("saturation (reservoir cells left out)")
-    ax.set_ylabel("height z")
+    ax.set_xlabel("saturation, reservoir cells left out [-]")
+    ax.set_ylabel("height z [length]")
     ax.set_title("(c) saturation profiles")
     ax.grid(True, alpha=0.3)
 
@@ -343,15 +344,15 @@ def plot_imbibition(directory: PathLike, png: Optional[PathLike] = None,
         ax.set_zlim(box_lo[2], box_lo[2] + span[2])
         ax.set_box_aspect(tuple(span))
         ax.tick_params(labelsize=6)
-        ax.set_xlabel("x", fontsize=7)
-        ax.set_ylabel("y", fontsize=7)
-        ax.set_zlabel("z", fontsize=7)
+        ax.set_xlabel("x [length]", fontsize=7)
+        ax.set_ylabel("y [length]", fontsize=7)
+        ax.set_zlabel("z [length]", fontsize=7)
         ax.set_title(f"({'defg'[i]}) t = {s.time:.4g}, {int(m.sum())} liquid cells",
                      fontsize=9)
     cax = fig.add_subplot(bottom[len(shown)])
-    fig.colorbar(ScalarMappable(norm=norm, cmap=cmap_p), cax=cax, label=r"$P R / \gamma$")
+    fig.colorbar(ScalarMappable(norm=norm, cmap=cmap_p), cax=cax, label=r"$P R / \gamma$ [-]")
 
-    fig.suptitle(f"{d.name or d}: pressure-driven imbibition, {len(snaps)} snapshots")
+    title_scenes(fig, [d], f"pressure-driven imbibition, {len(snaps)} snapshots")
     png.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(png, dpi=110)
     plt.close(fig)

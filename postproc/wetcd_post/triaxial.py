@@ -17,6 +17,7 @@ import numpy as np
 import yaml
 
 from .series import read_series, series_path
+from .plots import title_scenes
 
 PathLike = Union[str, os.PathLike]
 
@@ -378,15 +379,16 @@ def plot_curves(runs: Sequence[TriaxialRun], png: PathLike) -> Path:
         kw = dict(color=colour[_wc_key(r.wc)], ls=style[round(r.sigma3, 9)], lw=1.1, label=r.label)
         a.plot(r.axial_strain, r.volumetric_strain, **kw)
         b.plot(r.axial_strain, r.q, **kw)
-    a.set_xlabel("axial strain eps_a")
-    a.set_ylabel("volumetric strain eps_V = (V - V0) / V0")
+    a.set_xlabel("axial strain eps_a [-]")
+    a.set_ylabel("volumetric strain eps_V = (V - V0) / V0 [-]")
     a.set_title("(a) volumetric strain")
-    b.set_xlabel("axial strain eps_a")
-    b.set_ylabel("q = sigma1 - sigma3")
+    b.set_xlabel("axial strain eps_a [-]")
+    b.set_ylabel("q = sigma1 - sigma3 [force/length²]")
     b.set_title("(b) differential stress")
     for ax in (a, b):
         ax.grid(True, alpha=0.3)
     b.legend(fontsize="x-small", ncol=1 + len(runs) // 14, loc="center left", bbox_to_anchor=(1.01, 0.5))
+    title_scenes(fig, [r.directory for r in runs], "triaxial compression (Fig. 19 a, b)")
     return _save(fig, png, bbox_inches="tight")
 
 
@@ -412,12 +414,13 @@ def plot_envelope(runs: Sequence[TriaxialRun], peaks: Sequence[PeakState], envs:
     ax.set_xlim(0, 1.05 * top)
     ax.set_ylim(0, None)
     ax.set_aspect("equal")
-    ax.set_xlabel("normal stress sigma")
-    ax.set_ylabel("shear stress tau")
+    ax.set_xlabel("normal stress sigma [force/length²]")
+    ax.set_ylabel("shear stress tau [force/length²]")
     ax.set_title("(c) Mohr circles of the peak states, envelopes tau = tan(phi) sigma + c")
     ax.grid(True, alpha=0.3)
     if any(np.isfinite(e.phi) for e in envs):
         ax.legend(fontsize="x-small", loc="upper left")
+    title_scenes(fig, [r.directory for r in runs], "Mohr-Coulomb envelopes (Fig. 19 c)")
     return _save(fig, png)
 
 
@@ -433,8 +436,8 @@ def plot_parameters(runs: Sequence[TriaxialRun], peaks: Sequence[PeakState], env
     fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4.2))
     wc = np.array([100 * e.wc for e in envs])
     a.errorbar(wc, [e.c for e in envs], yerr=np.nan_to_num([e.c_err for e in envs]), fmt="o-", capsize=3)
-    a.set_xlabel("Wc (%)")
-    a.set_ylabel("cohesion c")
+    a.set_xlabel("liquid content Wc [%]")
+    a.set_ylabel("cohesion c [force/length²]")
     a.set_title("cohesion of the envelope")
     b.errorbar(wc, [e.phi for e in envs], yerr=np.nan_to_num([e.phi_err for e in envs]), fmt="o-",
                capsize=3, label="envelope phi")
@@ -444,12 +447,13 @@ def plot_parameters(runs: Sequence[TriaxialRun], peaks: Sequence[PeakState], env
         if pts:
             b.plot(*zip(*sorted(pts)), markers[i % len(markers)], mfc="none",
                    label=f"one run, c = 0: sigma3 = {s3:g}")
-    b.set_xlabel("Wc (%)")
-    b.set_ylabel("friction angle (deg)")
+    b.set_xlabel("liquid content Wc [%]")
+    b.set_ylabel("friction angle [deg]")
     b.set_title("friction angle")
     b.legend(fontsize="x-small")
     for ax in (a, b):
         ax.grid(True, alpha=0.3)
+    title_scenes(fig, [r.directory for r in runs], "cohesion and friction angle against liquid content")
     return _save(fig, png)
 
 
