@@ -89,6 +89,13 @@ double BridgeLaw::table_pressure(double v, double g) const {
   });
 }
 
+double BridgeLaw::volume_within(double v, double radius) {
+  const double r3 = radius * radius * radius;
+  double volume = v * radius * radius * radius;
+  for (int ulp = 0; ulp < 8 && volume / r3 > v; ++ulp) volume = std::nextafter(volume, 0.0);
+  return volume;
+}
+
 double BridgeLaw::pressure(double volume, double gap, double radius) const {
   const double v = volume / (radius * radius * radius);
   return spec_.surface_tension / radius * table_pressure(v, std::max(gap, 0.0) / radius);

@@ -47,9 +47,13 @@ class BridgeLaw {
   // pressure() does (contact angle outside the table, arguments not finite).
   VolumeAtPressure volume_at_pressure(double pressure, double gap, double radius) const;
   // The largest volume a bridge may hold (V_max R^3).
-  double max_volume(double radius) const { return spec_.max_bridge_volume * radius * radius * radius; }
+  double max_volume(double radius) const { return volume_within(spec_.max_bridge_volume, radius); }
   // The largest volume the table covers for this radius.
-  double table_volume_limit(double radius) const { return table_->axes().volume.back() * radius * radius * radius; }
+  double table_volume_limit(double radius) const { return volume_within(table_->axes().volume.back(), radius); }
+  // v R^3, lowered by the ulps that keep its own scaled volume (V / R^3, as the law reads a
+  // volume) at or below v: (v R^3) / R^3 can exceed v by rounding, and a bridge held at a limit
+  // would then be beyond it (a 20 000-grain funicular run failed so at its first step).
+  static double volume_within(double v, double radius);
 
   // Willett et al. (2000), the closed forms of the fast mode (dimensionless: R = 1, gamma = 1).
   static double willett_force(double volume, double gap, double theta);

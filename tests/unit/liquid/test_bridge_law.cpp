@@ -243,6 +243,29 @@ TEST(BridgeLaw, PressureBeyondTheTableNamesMaxBridgeVolume) {
   }
 }
 
+// A bridge held at a limit (max_volume, table_volume_limit) is inside it as the law reads it:
+// (v R^3) / R^3 exceeds v by rounding for many radii (for v = 0.1 at 260 of these 1000 radii in
+// [0.5, 2]), and a 20 000-grain funicular run failed at its first step when the film flux asked
+// for a bridge's pressure at the table's largest volume. The limits stay within 8 ulps of v R^3.
+TEST(BridgeLaw, LimitsAreInsideThemselvesAtEveryRadius) {
+  const auto table = default_table();
+  if (!table) GTEST_SKIP() << "data/bridge_table.h5 not generated";
+  const BridgeLaw law(liquid_of("bridge_force: table, max_bridge_volume: 0.09"), table);
+  const double vmax = table->axes().volume.back();
+  int rounded_over = 0;
+  for (int k = 0; k < 1000; ++k) {
+    const double R = 0.5 + 1.5 * k / 999.0, r3 = R * R * R;
+    if ((vmax * R * R * R) / r3 > vmax) ++rounded_over;
+    const double limit = law.table_volume_limit(R), cap = law.max_volume(R);
+    ASSERT_LE(limit / r3, vmax) << "R " << R;
+    ASSERT_LE(cap / r3, 0.09) << "R " << R;
+    EXPECT_LT(rel(limit, vmax * r3), 8 * 2.3e-16) << "R " << R;
+    EXPECT_NO_THROW(law.pressure(limit, 0.01 * R, R)) << "R " << R;
+    EXPECT_NO_THROW(law.force(limit, 0.01 * R, R)) << "R " << R;
+  }
+  EXPECT_GT(rounded_over, 100);  // the case this test is about does occur among these radii
+}
+
 // ---- filling angle and the volume at a pressure (always from the table) ---------------------
 
 // The filling angle is the table's at V/R^3 and s/R (an angle: no scale). Below the table's
