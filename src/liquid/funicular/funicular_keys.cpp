@@ -98,6 +98,8 @@ std::string funicular_reference() {
          "| `film_limited` | - | film steps since the previous row in which an exchange was capped |\n"
          "| `clusters_dissolved` | - | parts of split clusters since the previous row that held no liquid at the common "
          "pressure (Eq. 6-7 negative: small filled pores whose menisci bulge into them) and were dissolved |\n"
+         "| `bridges_formed` | - | moving grains: bridges formed since the previous row where grains came into "
+         "contact (the pendular rule; docs/FUNICULAR.md, \"Moving grains\") |\n"
          "| `network_rebuilds` | - | moving grains: pore networks triangulated anew since the previous row (the grains' "
          "network no longer Delaunay; not the one a checkpoint asks for) |\n"
          "| `rebuild_liquid_change` | length^3 | moving grains: liquid created (+) or lost (-) by those rebuilds' "

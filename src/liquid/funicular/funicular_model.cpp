@@ -51,6 +51,7 @@ class FunicularStage : public Stage {
     try {
       if (part_ == Part::Motion) {
         sh.motion->follow(L, s.particles, s.walls, *sh.comm, false);
+        sh.motion->form_bridges(L, s, *sh.comm, sh.spec);
       } else if (part_ == Part::Source) {
         using Source = scene::LiquidSpec::Source;
         if (sh.spec.source != Source::None) {
@@ -136,6 +137,29 @@ void FunicularMotion::follow(funicular::FunicularLiquid& liquid, const Particles
     if (liquid.move_grains(x, displacement, domain, wall_axis, wall_at, delaunay_tolerance).holds()) return;
   }
   liquid.adopt_network(triangulate(x, planes), x, domain);
+}
+
+std::uint64_t FunicularMotion::form_bridges(funicular::FunicularLiquid& liquid, const SimulationState& s,
+                                            const parallel::Communicator& comm, const scene::LiquidSpec& spec) {
+  const Particles& p = s.particles;
+  const ContactSet& c = s.contacts;
+  const std::vector<double>& film = liquid.film();
+  touching.clear();
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    const std::int64_t a = positions.slot(p.id[c.i[k]]), b = positions.slot(p.id[c.j[k]]);
+    if (a < 0 || b < 0 || a == b) continue;
+    const std::uint32_t lo = std::uint32_t(std::min(a, b)), hi = std::uint32_t(std::max(a, b));
+    if (liquid.bridged(lo, hi) || !(film[lo] + film[hi] > 0)) continue;  // (most contacts)
+    if (pendular::contact_forms_bridge(s, domain, k)) touching.push_back(std::uint64_t(lo) << 32 | hi);
+  }
+  // A contact between grains of two ranks may be held by both.
+  std::vector<std::uint64_t> all = comm.all_gather_records(touching);
+  std::sort(all.begin(), all.end());
+  all.erase(std::unique(all.begin(), all.end()), all.end());
+  touching_pairs.clear();
+  for (std::uint64_t key : all) touching_pairs.push_back({std::uint32_t(key >> 32), std::uint32_t(key & 0xffffffffu)});
+  return liquid.form_bridges(touching_pairs, positions.positions(), domain, spec.formation_fraction,
+                             spec.min_bridge_volume);
 }
 
 void FunicularMotion::settle(const funicular::FunicularLiquid& liquid) {
@@ -347,6 +371,7 @@ std::vector<std::string> FunicularModel::series_columns() const {
   c.push_back("criteria_deferred");
   c.push_back("film_limited");
   c.push_back("clusters_dissolved");
+  c.push_back("bridges_formed");
   c.push_back("network_rebuilds");
   c.push_back("rebuild_liquid_change");
   c.push_back("liquid_force");
@@ -397,6 +422,7 @@ void FunicularModel::append_series(const SimulationState&, const parallel::Commu
   v.push_back(double(rep.deferred - reported_.deferred));
   v.push_back(double(rep.film_limited - reported_.film_limited));
   v.push_back(double(rep.dissolved - reported_.dissolved));
+  v.push_back(double(rep.formed - reported_.formed));
   v.push_back(double(rep.rebuilds - reported_.rebuilds));
   v.push_back(rep.rebuild_change - reported_.rebuild_change);
   double force = 0;  // sum of the magnitudes on the grains (moving grains; 0 when fixed)

@@ -8,6 +8,7 @@
 
 #include "wetcd/core/errors.hpp"
 #include "wetcd/liquid/funicular/funicular_liquid.hpp"
+#include "wetcd/liquid/pendular/pendular_kernels.hpp"
 #include "wetcd/pores/liquid_forces.hpp"
 #include "wetcd/pores/pore_geometry.hpp"
 
@@ -231,6 +232,99 @@ void FunicularLiquid::adopt_network(pores::PoreNetwork rebuilt, std::span<const 
   ++next.report_.rebuilds;
   next.report_.rebuild_change += next.liquid_volume() - before;
   *this = std::move(next);
+}
+
+std::uint64_t FunicularLiquid::form_bridges(std::span<const std::pair<std::uint32_t, std::uint32_t>> pairs,
+                                            std::span<const Vec3> x, const Domain& d, double fraction,
+                                            double min_bridge_volume) {
+  if (pairs.empty()) return 0;  // (most steps)
+  const std::size_t n = slot_radius_.size();
+  // The pendular rule (pendular_kernels.hpp): each grain's new bridges share `fraction` of its
+  // film; a bridge below the floor is refused and its shares stay in the films.
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> fresh;
+  std::vector<double> count(n, 0.0), formed(n, 0.0), volume;
+  for (std::size_t q = 0; q < pairs.size(); ++q) {
+    const auto [lo, hi] = pairs[q];
+    if (!(lo < hi) || hi >= n || (q > 0 && !(pairs[q - 1] < pairs[q])))
+      throw RuntimeFailure("funicular model: new bridges must be ordered pairs of grain slots, ascending");
+    if (bridged(lo, hi) || !(film_[lo] + film_[hi] > 0)) continue;
+    fresh.push_back({lo, hi});
+    count[lo] += 1, count[hi] += 1;
+  }
+  std::size_t kept = 0;
+  for (const auto& [lo, hi] : fresh) {
+    const double v = pendular::new_bridge_volume(fraction, film_[lo], count[lo], film_[hi], count[hi]);
+    if (!(v >= pendular::formation_floor(min_bridge_volume, slot_radius_[lo], slot_radius_[hi]))) continue;
+    fresh[kept++] = {lo, hi};
+    volume.push_back(v);
+    formed[lo] += 1, formed[hi] += 1;
+  }
+  fresh.resize(kept);
+  for (std::size_t g = 0; g < n; ++g)
+    if (formed[g] > 0) film_[g] -= pendular::film_given(fraction, film_[g], count[g], formed[g]);
+  if (fresh.empty()) return 0;
+  // Into the site list in (lo, hi) order (restarts add the sites in that order); a ruptured site
+  // of the pair is revived in place.
+  const std::size_t nb = sites_.size();
+  std::vector<BridgeSite> sites;
+  std::vector<double> bv, pv, pa;
+  std::vector<std::uint8_t> alive;
+  std::vector<std::int32_t> owner;
+  std::vector<std::uint32_t> index(nb), added;  // old site -> new site; the new bridges' sites
+  sites.reserve(nb + kept), bv.reserve(nb + kept), pv.reserve(nb + kept), pa.reserve(nb + kept);
+  alive.reserve(nb + kept), owner.reserve(nb + kept);
+  const bool cached = psi_volume_.size() == nb;
+  std::size_t a = 0;
+  for (std::size_t m = 0; m <= kept; ++m) {
+    const auto key = m < kept ? fresh[m] : std::make_pair(std::uint32_t(n), std::uint32_t(n));
+    for (; a < nb && std::make_pair(sites_[a].lo, sites_[a].hi) < key; ++a) {
+      index[a] = std::uint32_t(sites.size());
+      sites.push_back(sites_[a]), bv.push_back(bridge_volume_[a]), alive.push_back(bridge_alive_[a]);
+      owner.push_back(bridge_owner_[a]);
+      pv.push_back(cached ? psi_volume_[a] : -1.0), pa.push_back(cached ? psi_[a] : 0.0);
+    }
+    if (m == kept) break;
+    const auto [lo, hi] = key;
+    const bool revived = a < nb && sites_[a].lo == lo && sites_[a].hi == hi;
+    if (revived) index[a++] = std::uint32_t(sites.size());
+    added.push_back(std::uint32_t(sites.size()));
+    sites.push_back({lo, hi, slot_gap(x, d, lo, hi, slot_radius_[lo], slot_radius_[hi]),
+                     liquid::pair_radius(slot_radius_[lo], slot_radius_[hi])});
+    bv.push_back(0.0), alive.push_back(1), owner.push_back(-1), pv.push_back(-1.0), pa.push_back(0.0);
+  }
+  sites_ = std::move(sites), bridge_volume_ = std::move(bv), bridge_alive_ = std::move(alive);
+  bridge_owner_ = std::move(owner), psi_volume_ = std::move(pv), psi_ = std::move(pa);
+  for (Cluster& c : clusters_)
+    for (auto& bs : c.bridge_share) bs.first = index[bs.first];
+  sites_ready_ = false;
+  prepare_sites();
+  // Each new bridge is a free body with its liquid (the table's largest volume at most: the excess
+  // goes to the films, as for any free bridge) ...
+  for (std::size_t m = 0; m < kept; ++m) add_to_body(-1 - std::int64_t(added[m]), volume[m]);
+  // ... unless it sits on an edge of a wet throat: the liquid there wets the new contact, so the
+  // bridge is one of the cluster's (Eq. 7 counts it) and its liquid joins the cluster's volume;
+  // the cluster is re-collected (taking any other cluster with a throat on that edge) and solved.
+  // No criterion is asked here: a cluster that can no longer hold its menisci drains in the
+  // relaxation that follows (d1, d2), like one whose grains moved.
+  bool joined = false;
+  for (std::uint32_t b : added) {
+    if (bridge_owner_[b] >= 0) continue;  // taken by an earlier new bridge's cluster
+    std::int64_t seed = -1;
+    for (std::uint32_t q = bridge_face_start_[b]; q < bridge_face_start_[b + 1] && seed < 0; ++q)
+      if (face_wet_[bridge_face_[q]]) seed = bridge_face_[q];
+    if (seed < 0) continue;
+    Cluster c;
+    collect(std::uint32_t(seed), c);
+    std::vector<std::int32_t> old;
+    c.volume = absorbed_volume(c, old);
+    solve(c);
+    for (std::int32_t k : old) drop(k);
+    hold_bridges(clusters_[std::size_t(install(std::move(c)))]);
+    joined = true;
+  }
+  if (joined) canonicalize();
+  report_.formed += kept;
+  return kept;
 }
 
 double FunicularLiquid::grain_forces(std::span<const Vec3> x, const Domain& d, std::vector<double>& force) const {

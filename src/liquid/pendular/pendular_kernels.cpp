@@ -71,8 +71,8 @@ std::vector<parallel::BridgeRecord> initial_liquid(Particles& p, const Domain& d
   const double f = spec.formation_fraction;
   for (std::size_t k : pairs) {
     const std::uint32_t i = found.i[k], j = found.j[k];
-    double v = f * p.film[i] / count[i] + f * p.film[j] / count[j];
-    if (!(v >= spec.min_bridge_volume * std::pow(liquid::pair_radius(p.radius[i], p.radius[j]), 3)))
+    double v = pendular::new_bridge_volume(f, p.film[i], count[i], p.film[j], count[j]);
+    if (!(v >= pendular::formation_floor(spec.min_bridge_volume, p.radius[i], p.radius[j])))
       continue;  // below the formation floor: the liquid stays in the films
     formed[i] += 1, formed[j] += 1;
     const double vmax = law.max_volume(liquid::pair_radius(p.radius[i], p.radius[j]));
@@ -139,6 +139,21 @@ void capillary_cohesion(const Particles& p, const Domain& d, const liquid::Bridg
   }
 }
 
+bool contact_forms_bridge(const SimulationState& s, const Domain& d, std::size_t k) {
+  const Particles& p = s.particles;
+  const ContactSet& c = s.contacts;
+  const std::uint32_t i = c.i[k], j = c.j[k];
+  if (!s.glued.empty() && (s.glued_wall(p.id[i]) >= 0 || s.glued_wall(p.id[j]) >= 0)) return false;  // dry walls
+  // Touching: pressed against each other over this step, or overlapping now.
+  const double rn = c.rx[k] * c.nx[k] + c.ry[k] * c.ny[k] + c.rz[k] * c.nz[k];
+  double nn[3];
+  return rn > 0 || !(pair_gap(d, p, i, j, nn) > 0);
+}
+
+double formation_floor(double min_bridge_volume, double ri, double rj) {
+  return min_bridge_volume * std::pow(liquid::pair_radius(ri, rj), 3);
+}
+
 void new_bridge_pairs(const SimulationState& s, const Domain& d, std::vector<Pair>& fresh,
                       std::vector<double>& new_per_grain) {
   const Particles& p = s.particles;
@@ -152,11 +167,7 @@ void new_bridge_pairs(const SimulationState& s, const Domain& d, std::vector<Pai
     while (q < b.size() && before(b.i[q], b.j[q], i, j)) ++q;
     if (q < b.size() && b.i[q] == i && b.j[q] == j) continue;  // already bridged
     if (!(p.film[i] + p.film[j] > 0)) continue;
-    if (!s.glued.empty() && (s.glued_wall(p.id[i]) >= 0 || s.glued_wall(p.id[j]) >= 0)) continue;  // dry walls
-    // Touching: pressed against each other over this step, or overlapping now.
-    const double rn = c.rx[k] * c.nx[k] + c.ry[k] * c.ny[k] + c.rz[k] * c.nz[k];
-    double nn[3];
-    if (!(rn > 0) && pair_gap(d, p, i, j, nn) > 0) continue;
+    if (!contact_forms_bridge(s, d, k)) continue;
     fresh.emplace_back(i, j);
     new_per_grain[i] += 1;
     new_per_grain[j] += 1;
@@ -168,8 +179,8 @@ bool drop_below_floor(const Particles& p, const LiquidSpec& spec, const std::vec
   const double f = spec.formation_fraction;
   std::size_t kept = 0;
   for (const auto& [i, j] : fresh) {
-    const double volume = f * p.film[i] / new_per_grain[i] + f * p.film[j] / new_per_grain[j];
-    const double floor = spec.min_bridge_volume * std::pow(liquid::pair_radius(p.radius[i], p.radius[j]), 3);
+    const double volume = new_bridge_volume(f, p.film[i], new_per_grain[i], p.film[j], new_per_grain[j]);
+    const double floor = formation_floor(spec.min_bridge_volume, p.radius[i], p.radius[j]);
     if (volume >= floor) fresh[kept++] = {i, j};
   }
   const bool refused = kept < fresh.size();
@@ -195,15 +206,14 @@ void add_new_bridges(Particles& p, BridgeSet& b, const std::vector<Pair>& fresh,
     } else {
       const auto [i, j] = fresh[m++];
       merged.i[k] = i, merged.j[k] = j;
-      merged.volume[k] = f * p.film[i] / new_per_grain[i] + f * p.film[j] / new_per_grain[j];
+      merged.volume[k] = new_bridge_volume(f, p.film[i], new_per_grain[i], p.film[j], new_per_grain[j]);
       merged.gap[k] = merged.force[k] = merged.pressure[k] = 0;
     }
   }
   std::swap(b, merged);
   for (std::size_t k = 0; k < p.owned; ++k) {
     if (!(new_per_grain[k] > 0)) continue;
-    if (!formed || (*formed)[k] == new_per_grain[k]) p.film[k] -= f * p.film[k];
-    else p.film[k] -= f * p.film[k] * ((*formed)[k] / new_per_grain[k]);
+    p.film[k] -= film_given(f, p.film[k], new_per_grain[k], formed ? (*formed)[k] : new_per_grain[k]);
   }
 }
 

@@ -7,6 +7,8 @@
 #include <vector>
 
 #include "funicular_fixtures.hpp"
+#include "wetcd/liquid/funicular/funicular_model.hpp"
+#include "wetcd/liquid/pendular/pendular_kernels.hpp"
 #include "wetcd/liquid/young_laplace.hpp"
 
 using namespace wetcd;
@@ -123,4 +125,175 @@ TEST(FunicularMotion, TrimerForcesSumToZeroAndFollowTheSymmetry) {
   // The two menisci of the equilateral trimer balance by symmetry: the closure takes nothing
   // back (measured 4.0e-16).
   EXPECT_LT(imbalance, 1e-14);
+}
+
+namespace {
+
+// Grains 0 and 1 of radius 1 at `distance` on the x axis, three small grains closing the network
+// (as in FreeBridgeForceIsTheYoungLaplaceForce), and the state a step would leave: the five
+// grains, one contact 0-1 (within the search margin) with normal impulse `rn` along x.
+Packing pair_at(double distance) { return {{{0, 0, 0}, {distance, 0, 0}, {1, 0, 4}, {1, 0, -4}, {1, 4, 0}}, {1, 1, 0.1, 0.1, 0.1}}; }
+
+SimulationState step_state(const Packing& p, double rn) {
+  SimulationState s;
+  s.particles.resize(p.x.size());
+  s.particles.owned = p.x.size();
+  for (std::size_t k = 0; k < p.x.size(); ++k) {
+    s.particles.id[k] = k;
+    s.particles.x[k] = p.x[k].x, s.particles.y[k] = p.x[k].y, s.particles.z[k] = p.x[k].z;
+    s.particles.radius[k] = p.r[k];
+  }
+  s.contacts.resize(1);
+  s.contacts.i[0] = 0, s.contacts.j[0] = 1;
+  s.contacts.nx[0] = 1, s.contacts.ny[0] = 0, s.contacts.nz[0] = 0;
+  s.contacts.rx[0] = rn, s.contacts.ry[0] = 0, s.contacts.rz[0] = 0;
+  return s;
+}
+
+FunicularMotion motion_of(const Packing& p, const SimulationState& s, const parallel::Communicator& comm) {
+  FunicularMotion m(std::vector<std::uint64_t>{0, 1, 2, 3, 4});
+  m.domain = Packing::box();
+  m.radius = p.r;
+  m.positions.gather(s.particles, comm);
+  return m;
+}
+
+}  // namespace
+
+// Two grains with film liquid and no bridge, pushed into contact (docs/FUNICULAR.md "Moving
+// grains", the pendular rule of Sec. 3.2): apart and not pressed, no bridge; overlapping, exactly
+// one, with the volume and the films that the pendular model's own formation (add_new_bridges)
+// gives on the same grains; the liquid is conserved.
+TEST(FunicularMotion, GrainsPushedIntoContactFormOneBridgeByThePendularRule) {
+  const parallel::Communicator comm(MPI_COMM_SELF);
+  Packing p = pair_at(2.05);
+  auto L = p.liquid();
+  L->set_moving(true);
+  const std::vector<double> film = {0.004, 0.011, 0, 0, 0};
+  L->set_film(film);
+  L->relax();
+  const double total = L->liquid_volume();
+  scene::LiquidSpec spec;
+  spec.formation_fraction = 0.6;  // below 1: the films keep a part (measured against the pendular model)
+  spec.min_bridge_volume = 1e-150;
+  {  // 0.05 apart, the contact found by the search but not pressed: no bridge
+    SimulationState s = step_state(p, 0.0);
+    FunicularMotion m = motion_of(p, s, comm);
+    EXPECT_EQ(m.form_bridges(*L, s, comm, spec), 0u);
+    EXPECT_TRUE(L->bridges().empty());
+    EXPECT_EQ(L->film(), film);
+  }
+  // Grain 1 pushed to an overlap of 1e-3: the network follows, the contact touches.
+  std::vector<Vec3> d(p.x.size(), Vec3{});
+  d[1] = {-0.051, 0, 0};
+  p.x[1] = p.x[1] + d[1];
+  ASSERT_TRUE(L->move_grains(p.x, d, Packing::box(), {false, false, false}, {}, 1e-6).holds());
+  SimulationState s = step_state(p, 0.0);
+  FunicularMotion m = motion_of(p, s, comm);
+  ASSERT_EQ(m.form_bridges(*L, s, comm, spec), 1u);
+  ASSERT_EQ(L->bridges().size(), 1u);
+  EXPECT_EQ(L->bridges()[0].lo, 0u);
+  EXPECT_EQ(L->bridges()[0].hi, 1u);
+  EXPECT_EQ(L->bridge_alive()[0], 1);
+  EXPECT_EQ(L->report().formed, 1u);
+  // The pendular model on the same grains and films.
+  SimulationState ps = step_state(p, 0.0);
+  ps.particles.film = film;
+  std::vector<pendular::Pair> fresh;
+  std::vector<double> per_grain;
+  pendular::new_bridge_pairs(ps, Packing::box(), fresh, per_grain);
+  ASSERT_EQ(fresh.size(), 1u);
+  pendular::add_new_bridges(ps.particles, ps.bridges, fresh, per_grain, nullptr, spec.formation_fraction);
+  EXPECT_EQ(L->bridge_volume()[0], ps.bridges.volume[0]);
+  EXPECT_NEAR(ps.bridges.volume[0], 0.6 * (0.004 + 0.011), 1e-17);  // the analytic film share
+  EXPECT_EQ(L->film()[0], ps.particles.film[0]);
+  EXPECT_EQ(L->film()[1], ps.particles.film[1]);
+  EXPECT_NEAR(L->liquid_volume(), total, 1e-14 * total);
+  // A formed bridge is not formed again; the relaxation hands the rest of the films to it.
+  EXPECT_EQ(m.form_bridges(*L, s, comm, spec), 0u);
+  L->relax();
+  EXPECT_EQ(L->film_volume(), 0.0);
+  EXPECT_NEAR(L->bridge_volume()[0], total, 1e-14 * total);
+  EXPECT_NEAR(L->liquid_volume(), total, 1e-14 * total);
+}
+
+// A contact pressed over the step (normal impulse > 0) forms a bridge at a small positive gap,
+// as in the pendular model.
+TEST(FunicularMotion, PressedContactFormsABridgeAtAGap) {
+  const parallel::Communicator comm(MPI_COMM_SELF);
+  const Packing p = pair_at(2.0 + 1e-7);
+  auto L = p.liquid();
+  L->set_moving(true);
+  L->set_film({0.01, 0, 0, 0, 0});
+  L->relax();
+  scene::LiquidSpec spec;
+  spec.formation_fraction = 1;
+  spec.min_bridge_volume = 1e-150;
+  SimulationState s = step_state(p, 0.0);
+  FunicularMotion m = motion_of(p, s, comm);
+  EXPECT_EQ(m.form_bridges(*L, s, comm, spec), 0u);  // not pressed, apart
+  s.contacts.rx[0] = 1e-3;
+  EXPECT_EQ(m.form_bridges(*L, s, comm, spec), 1u);
+  EXPECT_EQ(L->bridge_volume()[0], 0.01);  // all of grain 0's film (one new bridge)
+  EXPECT_EQ(L->film()[0], 0.0);
+  // Below the formation floor nothing forms and the films keep their liquid.
+  auto L2 = p.liquid();
+  L2->set_moving(true);
+  L2->set_film({1e-9, 0, 0, 0, 0});
+  L2->relax();
+  spec.min_bridge_volume = 1e-8;
+  EXPECT_EQ(m.form_bridges(*L2, s, comm, spec), 0u);
+  EXPECT_EQ(L2->film()[0], 1e-9);
+}
+
+// Two grains of a wet throat come into contact: the trimer 0-1-2 (alpha 30 deg) formed by the
+// bridges 0-2 and 1-2 alone (i1), its edge 0-1 dry. Grain 0 carries film liquid; the new bridge
+// 0-1 sorts before the others in the bridge set and joins the trimer's cluster, whose volume
+// takes the film share exactly; the liquid is conserved.
+TEST(FunicularMotion, NewBridgeOnAWetThroatJoinsItsCluster) {
+  const parallel::Communicator comm(MPI_COMM_SELF);
+  const Packing p = trimer(30);
+  auto L = p.liquid();
+  const double v = liquid::young_laplace_bridge_at_filling_angle(31 * kPi / 180, 0, kTheta).volume;
+  L->add_bridge(p.site(0, 2), v);
+  L->add_bridge(p.site(1, 2), v);
+  L->set_moving(true);
+  L->relax();
+  ASSERT_EQ(L->clusters().size(), 1u);
+  ASSERT_EQ(L->clusters()[0].morphology, funicular::Morphology::Trimer);
+  ASSERT_EQ(L->clusters()[0].bridges, 2u);
+  const double cluster = L->clusters()[0].volume;
+  const double film0 = 0.003;
+  std::vector<double> film(p.x.size(), 0.0);
+  film[0] = film0;
+  L->set_film(film);
+  const double total = L->liquid_volume();
+  SimulationState s;
+  s.particles.resize(p.x.size());
+  s.particles.owned = p.x.size();
+  for (std::size_t k = 0; k < p.x.size(); ++k)
+    s.particles.id[k] = k, s.particles.x[k] = p.x[k].x, s.particles.y[k] = p.x[k].y, s.particles.z[k] = p.x[k].z,
+    s.particles.radius[k] = p.r[k];
+  s.contacts.resize(1);
+  s.contacts.i[0] = 0, s.contacts.j[0] = 1;
+  const Vec3 n = (1 / norm(p.x[1])) * p.x[1];
+  s.contacts.nx[0] = n.x, s.contacts.ny[0] = n.y, s.contacts.nz[0] = n.z;
+  s.contacts.rx[0] = 1e-3 * n.x, s.contacts.ry[0] = 1e-3 * n.y, s.contacts.rz[0] = 0;  // pressed
+  FunicularMotion m = motion_of(p, s, comm);
+  scene::LiquidSpec spec;
+  spec.formation_fraction = 1;
+  spec.min_bridge_volume = 1e-150;
+  ASSERT_EQ(m.form_bridges(*L, s, comm, spec), 1u);
+  ASSERT_EQ(L->bridges().size(), 3u);
+  EXPECT_EQ(L->bridges()[0].lo, 0u);  // ascending (lo, hi)
+  EXPECT_EQ(L->bridges()[0].hi, 1u);
+  EXPECT_EQ(L->bridges()[1].hi, 2u);
+  ASSERT_EQ(L->clusters().size(), 1u);
+  EXPECT_EQ(L->clusters()[0].bridges, 3u);
+  EXPECT_EQ(L->bridge_cluster(), (std::vector<std::int32_t>{0, 0, 0}));
+  EXPECT_EQ(L->clusters()[0].volume, film0 + cluster);
+  EXPECT_EQ(L->film_volume(), 0.0);
+  EXPECT_NEAR(L->liquid_volume(), total, 1e-14 * total);
+  L->relax();
+  EXPECT_NEAR(L->liquid_volume(), total, 1e-14 * total);
 }

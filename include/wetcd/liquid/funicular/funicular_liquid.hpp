@@ -15,6 +15,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <span>
@@ -65,6 +66,7 @@ struct Report {
   double source_volume = 0;        // liquid added by the source so far (negative: removed)
   std::uint64_t rebuilds = 0;      // networks adopted after the grains moved (moving grains)
   double rebuild_change = 0;       // liquid created (+) or lost (-) by those rebuilds, summed
+  std::uint64_t formed = 0;        // bridges formed where moving grains came into contact
 };
 
 // One cluster, for files and series.
@@ -131,6 +133,24 @@ class FunicularLiquid {
   // volume goes to the clusters its members form on the new network, in proportion to the members
   // each takes (to the films of its grains where none is left). Call relax() after.
   void adopt_network(pores::PoreNetwork rebuilt, std::span<const Vec3> position, const Domain& domain);
+  // New bridges where grains touch (the pendular rule, chapter Sec. 3.2; docs/FUNICULAR.md
+  // "Moving grains"). `pairs`: the touching grain pairs (slots lo < hi, ascending, no repeats),
+  // found by pendular::contact_forms_bridge; `position` the grains' centres (the gaps). A pair
+  // without a living bridge and with film liquid on either grain forms one, fed with `fraction`
+  // of each grain's film split over the grain's new bridges (pendular::new_bridge_volume), unless
+  // that is below pendular::formation_floor(min_bridge_volume); above the table's largest volume
+  // the excess stays in the films. A new bridge on an edge of a wet throat joins that throat's
+  // cluster with its liquid (and joins two clusters into one where both have a throat on its
+  // edge). The bridge set stays in ascending (lo, hi) order (a ruptured site is revived).
+  // Returns the number formed. Call relax() after.
+  std::uint64_t form_bridges(std::span<const std::pair<std::uint32_t, std::uint32_t>> pairs,
+                             std::span<const Vec3> position, const Domain& domain, double fraction,
+                             double min_bridge_volume);
+  // A living bridge joins slots a and b.
+  bool bridged(std::uint32_t a, std::uint32_t b) const {
+    const std::int64_t k = bridge_of(a, b);
+    return k >= 0 && bridge_alive_[std::size_t(k)];
+  }
   // Every bridge stretched past its rupture distance ruptures (d3) instead of being refused, as
   // at the set-up of fixed grains (moving grains, and their restarts).
   void set_moving(bool moving) { moving_ = moving; }

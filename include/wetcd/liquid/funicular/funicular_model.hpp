@@ -39,6 +39,14 @@ struct FunicularMotion : GrainLiquidForces {
               const parallel::Communicator& comm, bool rebuild);
   // The walls as planes of the triangulation, into `out` (reused: no allocation per step).
   static void wall_planes(const std::vector<Wall>& walls, std::vector<pores::WallPlane>& out);
+  // New bridges where grains touch (after follow): the contacts of this rank that
+  // pendular::contact_forms_bridge accepts, between grains without a living bridge and with film
+  // liquid, gathered over the ranks (sorted, so that every rank forms the same bridges) and formed
+  // by FunicularLiquid::form_bridges. Returns the number formed.
+  std::uint64_t form_bridges(funicular::FunicularLiquid& liquid, const SimulationState& s,
+                             const parallel::Communicator& comm, const scene::LiquidSpec& spec);
+  std::vector<std::uint64_t> touching;                              // scratch: lo << 32 | hi (slots)
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> touching_pairs;  // scratch
   // The forces at the positions followed; `followed` becomes the gathered positions first.
   void settle(const funicular::FunicularLiquid& liquid);
 };

@@ -42,6 +42,22 @@ void remove_marked(BridgeSet& b, const std::vector<char>& gone);
 void capillary_cohesion(const Particles& p, const Domain& d, const liquid::BridgeLaw& law, double dt, BridgeSet& b,
                         ContactSet& c);
 
+// --- the formation rule (chapter Sec. 3.2), shared with the funicular model on moving grains.
+// Contact k of s.contacts touches (pressed against each other over this step, or overlapping now)
+// and neither grain is glued to a (dry) wall.
+bool contact_forms_bridge(const SimulationState& s, const Domain& d, std::size_t k);
+// Liquid of a new bridge: fraction f of each grain's film, split equally over the `new_i`, `new_j`
+// bridges each grain forms in the step.
+inline double new_bridge_volume(double f, double film_i, double new_i, double film_j, double new_j) {
+  return f * film_i / new_i + f * film_j / new_j;
+}
+// No bridge below this forms (liquid.min_bridge_volume, in units of the pair's R^3).
+double formation_floor(double min_bridge_volume, double ri, double rj);
+// What a grain's film gives to the `formed` of its `fresh` new bridges (the rest were refused).
+inline double film_given(double f, double film, double fresh, double formed) {
+  return formed == fresh ? f * film : f * film * (formed / fresh);
+}
+
 // --- formation (criterion i1): 1. new_bridge_pairs; [sum new_per_grain over copies];
 // 2. drop_below_floor; [any rank refused one? then count_per_grain(kept) and sum it over
 // copies]; 3. add_new_bridges.
