@@ -4,6 +4,7 @@
 // Measured deviations are quoted beside the tolerances.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -235,6 +236,91 @@ TEST(FunicularCriteria, FilledPoreDrainsWhenTheLiquidCannotHoldItsMenisci) {
     if (f > 1) {
       EXPECT_EQ(L->clusters().at(0).pores, 1u);
     }
+    EXPECT_NEAR(L->liquid_volume(), before, 1e-14 * before);
+  }
+}
+
+namespace {
+
+// The regular cell of four touching grains of radius 1 and a small closing grain (as in the i4
+// and d2 tests): the network's regular cell and its face opposite each grain.
+struct RegularCell {
+  Packing p;
+  std::int64_t cell = -1;
+  std::array<std::int64_t, 4> face_opposite{-1, -1, -1, -1};
+};
+
+RegularCell regular_cell() {
+  const double s = 2 / std::sqrt(8.0);
+  RegularCell rc{Packing{{{s, s, s}, {s, -s, -s}, {-s, s, -s}, {-s, -s, s}, {-2.5, -2.5, -2.5}}, {1, 1, 1, 1, 0.1}}};
+  const pores::PoreNetwork net = rc.p.network();
+  for (std::size_t q = 0; q < net.cells(); ++q) {
+    bool regular = true;
+    for (int k = 0; k < 4; ++k) regular = regular && net.vertex_grain[net.cell_vertex[q][k]] < 4;
+    if (regular) rc.cell = std::int64_t(q);
+  }
+  if (rc.cell >= 0)
+    for (int k = 0; k < 4; ++k) rc.face_opposite[net.vertex_grain[net.cell_vertex[rc.cell][k]]] = net.cell_face[rc.cell][k];
+  return rc;
+}
+
+// The throat of the regular cell's face opposite grain `l`, seen from the cell (gas side).
+pores::Throat cell_throat(const Packing& p, std::uint32_t l) {
+  pores::Throat t;
+  int k = 0;
+  for (std::uint32_t g = 0; g < 4; ++g)
+    if (g != l) t.p[k] = p.x[g], t.R[k] = 1, ++k;
+  t.normal_into_gas = p.x[l] - (1.0 / 3.0) * (t.p[0] + t.p[1] + t.p[2]);
+  return t;
+}
+
+}  // namespace
+
+// i3: the pentamer of the two faces (1, 2, 3) and (0, 1, 2) of the regular cell, both menisci
+// into the cell. They touch inside it (Eq. M10) from a radius found on the meniscus geometry
+// alone (bisection of pores::imbibition_i3_menisci_touch, tested on its own in test_meniscus.cpp).
+// That radius (0.2645) lies above the one where a meniscus reaches the opposite grain (i4, M11:
+// 0.2255), so the pentamer placed just below it fills the pore by i4, and just above by i3
+// (tested first): i3 fires on one side of its threshold and not on the other.
+TEST(FunicularCriteria, PoreFillsWhereTwoMenisciTouchInIt) {
+  const RegularCell rc = regular_cell();
+  ASSERT_GE(rc.cell, 0);
+  const pores::Throat t1 = cell_throat(rc.p, 0), t2 = cell_throat(rc.p, 3);
+  pores::PoreBody body;
+  for (int q = 0; q < 4; ++q) body.p[q] = rc.p.x[q], body.R[q] = 1;
+  auto touch = [&](double r) {
+    const pores::Meniscus a = pores::place_meniscus(t1, r, kTheta), b = pores::place_meniscus(t2, r, kTheta);
+    return a.exists && b.exists && pores::imbibition_i3_menisci_touch(body, a, b);
+  };
+  double lo = pores::entry_radius(t1, kTheta) * (1 + 1e-9), hi = 0.28;  // (touching from 0.2645 to at least 0.298)
+  ASSERT_FALSE(touch(lo));
+  ASSERT_TRUE(touch(hi));
+  for (int it = 0; it < 200 && hi - lo > 1e-13 * hi; ++it) (touch(0.5 * (lo + hi)) ? hi : lo) = 0.5 * (lo + hi);
+  const double r_i3 = hi;  // measured 0.26447
+  const double c = std::cos(kTheta), r_i4 = -c + std::sqrt(c * c - 1 + 1.5);  // M11, R_cell = sqrt(6) / 2
+  ASSERT_GT(r_i3, r_i4 * (1 + 1e-3));
+  for (double f : {1 - 1e-6, 1 + 1e-6}) {
+    auto L = rc.p.liquid();
+    const double v = 0.02;  // too small for i1 (psi_ij + psi_ik < 60 deg), as in the i4 test
+    for (auto [i, j] : {std::pair{0u, 1u}, {0u, 2u}, {1u, 2u}, {1u, 3u}, {2u, 3u}}) L->add_bridge(rc.p.site(i, j), v);
+    L->relax();
+    ASSERT_EQ(L->clusters().size(), 0u);
+    const pores::PoreNetwork& net = L->network();
+    std::vector<std::int32_t> faces(net.faces(), -1), cells(net.cells(), -1);
+    faces[rc.face_opposite[0]] = 0, faces[rc.face_opposite[3]] = 0;  // one cluster: they share the bridge 1-2
+    // enough liquid for the filled pore and its menisci, so that the fill is not refused
+    L->restore(L->bridge_volume(), L->bridge_alive(), faces, cells, L->cell_gas(), {net.pore_volume[rc.cell] + 0.1},
+               {f * r_i3}, 0, "test");
+    ASSERT_EQ(L->clusters().size(), 1u);
+    ASSERT_EQ(L->clusters()[0].morphology, funicular::Morphology::Pentamer);
+    const double before = L->liquid_volume();
+    L->relax();
+    // Below r_i3 the menisci are already past r_i4: the pore fills by i4 instead.
+    EXPECT_EQ(L->report().fired[funicular::kI3], f < 1 ? 0u : 1u) << f;
+    EXPECT_EQ(L->report().fired[funicular::kI4], f < 1 ? 1u : 0u) << f;
+    std::uint32_t filled = 0;
+    for (const auto& k : L->clusters()) filled += k.pores;
+    EXPECT_GE(filled, 1u) << f;
     EXPECT_NEAR(L->liquid_volume(), before, 1e-14 * before);
   }
 }
