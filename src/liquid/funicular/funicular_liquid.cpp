@@ -1,6 +1,7 @@
 #include "wetcd/liquid/funicular/funicular_liquid.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -174,6 +175,11 @@ void FunicularLiquid::prepare_sites() {
   for (std::size_t f = 0; f < nf; ++f)
     for (int k = 0; k < 3; ++k)
       if (face_bridge_[f][k] >= 0) bridge_face_[fill[face_bridge_[f][k]]++] = std::uint32_t(f);
+  meniscus_memo_.assign(2 * nf, {});
+  entry_memo_.assign(2 * nf, std::numeric_limits<double>::quiet_NaN());
+  bridge_memo_.assign(nb, {});
+  node_memo_.assign(nb, {});
+  p_high_memo_.assign(nb, std::numeric_limits<double>::quiet_NaN());
   slot_bridge_start_.assign(slot_radius_.size() + 1, 0);
   for (const BridgeSite& s : sites_) ++slot_bridge_start_[s.lo + 1], ++slot_bridge_start_[s.hi + 1];
   for (std::size_t g = 0; g < slot_radius_.size(); ++g) slot_bridge_start_[g + 1] += slot_bridge_start_[g];
@@ -201,6 +207,94 @@ double FunicularLiquid::bridge_pressure_of(std::uint32_t b, double volume) const
 }
 
 std::optional<double> FunicularLiquid::bridge_volume_at(std::uint32_t b, double pressure) const {
+  if (!sites_ready_ || b >= bridge_memo_.size()) return bridge_volume_solve(b, pressure);
+  // Memoised (most recent first): the result is a function of the pressure and the bridge's
+  // present volume only, between two recomputations of prepare_sites.
+  const std::uint64_t kp = std::bit_cast<std::uint64_t>(pressure), kv = std::bit_cast<std::uint64_t>(bridge_volume_[b]);
+  std::array<BridgeMemo, kMemo>& memo = bridge_memo_[b];
+  for (int i = 0; i < kMemo; ++i) {
+    if (!memo[i].valid || memo[i].pressure != kp || memo[i].v0 != kv) continue;
+    const BridgeMemo hit = memo[i];
+    for (int j = i; j > 0; --j) memo[j] = memo[j - 1];
+    memo[0] = hit;
+    return hit.spans ? std::optional<double>(hit.volume) : std::nullopt;
+  }
+  const std::optional<double> v = bridge_volume_solve(b, pressure);
+  for (int j = kMemo - 1; j > 0; --j) memo[j] = memo[j - 1];
+  memo[0] = BridgeMemo{kp, kv, v ? *v : 0.0, v.has_value(), true};
+  return v;
+}
+
+double FunicularLiquid::bridge_high_pressure(std::uint32_t b) const {
+  const double hi0 = law_->table_volume_limit(sites_[b].radius);
+  if (!sites_ready_ || b >= p_high_memo_.size()) return bridge_pressure_of(b, hi0);
+  double& p = p_high_memo_[b];
+  if (std::isnan(p)) p = bridge_pressure_of(b, hi0);
+  return p;
+}
+
+double FunicularLiquid::bridge_node_pressure(std::uint32_t b, bool up, int k, double log_volume) const {
+  const double v0 = bridge_volume_[b];
+  if (!sites_ready_ || b >= node_memo_.size()) return bridge_pressure_of(b, k < 0 ? v0 : std::exp(log_volume));
+  NodeMemo& m = node_memo_[b];
+  const std::uint64_t key = std::bit_cast<std::uint64_t>(v0);
+  if (!m.valid || m.v0 != key) m = NodeMemo{}, m.v0 = key, m.valid = true, m.p0 = bridge_pressure_of(b, v0);
+  if (k < 0) return m.p0;
+  std::uint8_t& n = up ? m.n_up : m.n_down;
+  std::array<double, kNodes>& at = up ? m.up : m.down;
+  // The nodes are visited in order (x, then x +- step, ...), each the same log V for the same v0.
+  if (k < n) return at[std::size_t(k)];
+  const double p = bridge_pressure_of(b, std::exp(log_volume));
+  if (k == n && n < kNodes) at[std::size_t(n++)] = p;
+  return p;
+}
+
+void FunicularLiquid::bridge_volume_bounds(std::uint32_t b, double pressure, double& lo, double& hi) const {
+  // The steps of bridge_volume_solve up to its bracket, from the same (memoised) table values:
+  // the inversion returns exp(x) with x in that bracket [a, c] (each Illinois iterate stays in
+  // the bracket, which only shrinks). The factors 1 -+ 1e-15 cover exp's rounding.
+  const double lo0 = stable_volume_[b], hi0 = law_->table_volume_limit(sites_[b].radius);
+  if (!(lo0 < hi0) || pressure < stable_pressure_[b] || pressure == stable_pressure_[b]) {
+    lo = hi = lo0;  // nullopt (Eq. 7 takes the stable volume) or lo0
+    return;
+  }
+  if (!(pressure == pressure)) {
+    lo = hi = pressure;  // NaN: the bound decides nothing, as the exact sum would not
+    return;
+  }
+  const double p_hi = bridge_high_pressure(b);
+  if (pressure >= p_hi) {
+    lo = hi = hi0;
+    return;
+  }
+  double a = std::log(lo0), c = std::log(hi0);
+  const double v0 = bridge_volume_[b];
+  if (v0 > lo0 && v0 < hi0) {
+    const double f0 = bridge_node_pressure(b, true, -1, 0.0) - pressure;
+    if (f0 == 0) {
+      lo = hi = v0;
+      return;
+    }
+    const double step = std::log(1.25);
+    double x = std::log(v0);
+    for (int it = 0; it < 60; ++it) {
+      const double y = f0 < 0 ? std::min(x + step, c) : std::max(x - step, a);
+      const double fy = (y == c)   ? p_hi - pressure
+                        : (y == a) ? stable_pressure_[b] - pressure
+                                   : bridge_node_pressure(b, f0 < 0, it, y) - pressure;
+      if ((fy >= 0) != (f0 >= 0) || y == a || y == c) {
+        if (f0 < 0) a = x, c = y;
+        else c = x, a = y;
+        break;
+      }
+      x = y;
+    }
+  }
+  lo = std::exp(a) * (1 - 1e-15);
+  hi = std::exp(c) * (1 + 1e-15);
+}
+
+std::optional<double> FunicularLiquid::bridge_volume_solve(std::uint32_t b, double pressure) const {
   // A bridge that belongs to a cluster is held at the cluster's pressure, so only bridges with
   // dP/dV > 0 are stable: at a gap s > 0, P(V) first falls from the rupture volume to a minimum
   // and then rises (docs/FUNICULAR.md); the stable bridges are the rising branch from that
@@ -209,22 +303,23 @@ std::optional<double> FunicularLiquid::bridge_volume_at(std::uint32_t b, double 
   if (!(lo0 < hi0)) return std::nullopt;
   if (pressure < stable_pressure_[b]) return std::nullopt;
   if (pressure == stable_pressure_[b]) return lo0;
-  double p_hi = bridge_pressure_of(b, hi0);
+  double p_hi = bridge_high_pressure(b);
   if (pressure >= p_hi) return hi0;  // clamped: the cluster holds more than the table
   // Illinois (regula falsi, halving the stale end) in log V on the rising branch, bracketed near
   // the bridge's present volume when that is on the branch (a cluster's pressure moves little
-  // between solves), else over the whole branch.
+  // between solves), else over the whole branch. (The table values before the Illinois steps
+  // depend on the present volume alone: memoised, bridge_node_pressure.)
   double a = std::log(lo0), c = std::log(hi0);
   double fa = stable_pressure_[b] - pressure, fc = p_hi - pressure;
   const double v0 = bridge_volume_[b];
   if (v0 > lo0 && v0 < hi0) {
-    const double f0 = bridge_pressure_of(b, v0) - pressure;
+    const double f0 = bridge_node_pressure(b, true, -1, 0.0) - pressure;
     if (f0 == 0) return v0;
     const double step = std::log(1.25);
     double x = std::log(v0), fx = f0;
     for (int it = 0; it < 60; ++it) {
       const double y = f0 < 0 ? std::min(x + step, c) : std::max(x - step, a);
-      const double fy = (y == c) ? fc : (y == a) ? fa : bridge_pressure_of(b, std::exp(y)) - pressure;
+      const double fy = (y == c) ? fc : (y == a) ? fa : bridge_node_pressure(b, f0 < 0, it, y) - pressure;
       if ((fy >= 0) != (f0 >= 0) || y == a || y == c) {
         if (f0 < 0) a = x, fa = fx, c = y, fc = fy;
         else c = x, fc = fx, a = y, fa = fy;
@@ -324,39 +419,69 @@ void FunicularLiquid::collect(std::uint32_t seed, Cluster& c) {
   // Menisci: each side of a wet face that is an empty cell. Bridge shares: (0.5 + epsilon)
   // once per cell in which the cluster has a meniscus touching the bridge (the
   // pentamer rule); bridges of wet faces with no such cell are submerged (counted in the pores).
-  pair_scratch_.clear();
-  constexpr std::int64_t kMember = std::numeric_limits<std::int64_t>::min();
+  // Each living bridge of a member face is listed once (ascending), its count from the member
+  // faces on its edge (face_stamp_ marks the members), without sorting every (bridge, cell) pair.
+  if (bridge_stamp_.size() != sites_.size()) bridge_stamp_.assign(sites_.size(), 0);
+  bridge_list_.clear();
   for (std::uint32_t f : c.faces) {
-    for (int k = 0; k < 3; ++k)
-      if (face_bridge_[f][k] >= 0 && bridge_alive_[face_bridge_[f][k]]) pair_scratch_.push_back({face_bridge_[f][k], kMember});
+    for (int k = 0; k < 3; ++k) {
+      const std::int64_t b = face_bridge_[f][k];
+      if (b >= 0 && bridge_alive_[b] && bridge_stamp_[b] != stamp_) bridge_stamp_[b] = stamp_, bridge_list_.push_back(std::uint32_t(b));
+    }
     for (int s = 0; s < 2; ++s) {
       // The outside of the network (an open side's hull) is taken as solid: no meniscus there.
       const std::int64_t cell = sides_[f][s].cell;
       if (cell == pores::kNoCell || cell_filled_[cell]) continue;
       c.menisci.push_back({f, std::uint8_t(s), {}});
-      const std::int64_t key = cell;
-      for (int k = 0; k < 3; ++k)
-        if (face_bridge_[f][k] >= 0 && bridge_alive_[face_bridge_[f][k]]) pair_scratch_.push_back({face_bridge_[f][k], key});
     }
   }
-  std::sort(pair_scratch_.begin(), pair_scratch_.end());
-  pair_scratch_.erase(std::unique(pair_scratch_.begin(), pair_scratch_.end()), pair_scratch_.end());
-  for (std::size_t q = 0; q < pair_scratch_.size();) {
-    const std::int64_t b = pair_scratch_[q].first;
-    std::uint32_t n = 0;
-    for (; q < pair_scratch_.size() && pair_scratch_[q].first == b; ++q) n += pair_scratch_[q].second != kMember;
-    c.bridge_share.push_back({std::uint32_t(b), n});
+  std::sort(bridge_list_.begin(), bridge_list_.end());
+  for (std::uint32_t b : bridge_list_) {
+    cell_list_.clear();
+    for (std::uint32_t q = bridge_face_start_[b]; q < bridge_face_start_[b + 1]; ++q) {
+      const std::uint32_t g = bridge_face_[q];
+      if (face_stamp_[g] != stamp_) continue;
+      for (int s = 0; s < 2; ++s) {
+        const std::int64_t cell = sides_[g][s].cell;
+        if (cell == pores::kNoCell || cell_filled_[cell]) continue;
+        if (std::find(cell_list_.begin(), cell_list_.end(), cell) == cell_list_.end()) cell_list_.push_back(cell);
+      }
+    }
+    c.bridge_share.push_back({b, std::uint32_t(cell_list_.size())});
   }
 }
 
-double FunicularLiquid::cluster_volume_at(Cluster& c, double r, bool place) const {
+double FunicularLiquid::menisci_volume_at(Cluster& c, double r, bool place) const {
   double v = c.pore_volume;
+  const bool memo = sites_ready_ && meniscus_memo_.size() == 2 * net_->faces();
+  const std::uint64_t kr = std::bit_cast<std::uint64_t>(r);
   for (MeniscusSite& m : c.menisci) {
     if (m.closed) continue;
+    std::array<MeniscusMemo, kMemo>* slot = memo ? &meniscus_memo_[2 * std::size_t(m.face) + m.side] : nullptr;
+    if (slot && !place) {  // memoised (most recent first): a function of the radius alone
+      int i = 0;
+      while (i < kMemo && !((*slot)[i].valid && (*slot)[i].r == kr)) ++i;
+      if (i < kMemo) {
+        const MeniscusMemo hit = (*slot)[i];
+        for (int j = i; j > 0; --j) (*slot)[j] = (*slot)[j - 1];
+        (*slot)[0] = hit;
+        if (hit.exists) v += hit.volume;
+        continue;
+      }
+    }
     const pores::Meniscus g = pores::place_meniscus(throat(m.face, m.side), r, par_.contact_angle);
     if (g.exists) v += g.volume;
     if (place) m.geometry = g;
+    if (slot) {
+      for (int j = kMemo - 1; j > 0; --j) (*slot)[j] = (*slot)[j - 1];
+      (*slot)[0] = MeniscusMemo{kr, g.volume, g.exists, true};
+    }
   }
+  return v;
+}
+
+double FunicularLiquid::cluster_volume_at(Cluster& c, double r, bool place) const {
+  double v = menisci_volume_at(c, r, place);
   const double P = pores::laplace_pressure(par_.surface_tension, r);
   for (const auto& [b, n] : c.bridge_share) {
     if (n == 0) continue;
@@ -367,15 +492,35 @@ double FunicularLiquid::cluster_volume_at(Cluster& c, double r, bool place) cons
   return v;
 }
 
+double FunicularLiquid::cluster_volume_below(Cluster& c, double r) const {
+  double v = menisci_volume_at(c, r, false);
+  const double P = pores::laplace_pressure(par_.surface_tension, r);
+  for (const auto& [b, n] : c.bridge_share) {
+    if (n == 0) continue;
+    double lo = 0, hi = 0;
+    bridge_volume_bounds(b, P, lo, hi);
+    v += (0.5 + par_.epsilon) * n * lo;
+  }
+  return v;
+}
+
 void FunicularLiquid::bracket(Cluster& c) const {
   c.entry = 0;
   c.limiting = 0;
   for (std::size_t k = 0; k < c.menisci.size(); ++k) {
     MeniscusSite& m = c.menisci[k];
-    const double e = pores::entry_radius(throat(m.face, m.side), par_.contact_angle);
+    const double e = entry_of(m.face, m.side);
     m.closed = !std::isfinite(e);
     if (!m.closed && e > c.entry) c.entry = e, c.limiting = k;
   }
+}
+
+double FunicularLiquid::entry_of(std::uint32_t face, int side) const {
+  // A function of the throat's geometry alone (fixed between two recomputations of prepare_sites).
+  if (!sites_ready_ || entry_memo_.size() != 2 * net_->faces()) return pores::entry_radius(throat(face, side), par_.contact_angle);
+  double& e = entry_memo_[2 * std::size_t(face) + side];
+  if (std::isnan(e)) e = pores::entry_radius(throat(face, side), par_.contact_angle);
+  return e;
 }
 
 void FunicularLiquid::place(Cluster& c, double r) {
@@ -507,9 +652,16 @@ double FunicularLiquid::absorbed_volume(const Cluster& c, std::vector<std::int32
 }
 
 bool FunicularLiquid::try_merge(std::uint32_t seed, std::uint32_t new_face, bool check_new_face) {
-  Cluster c;
+  // A fresh cluster in the scratch one, whose lists keep their capacity from the last candidate
+  // (a large cluster's menisci are thousands of sites).
+  Cluster& c = trial_;
+  {
+    Cluster blank;
+    blank.faces.swap(c.faces), blank.cells.swap(c.cells), blank.menisci.swap(c.menisci), blank.bridge_share.swap(c.bridge_share);
+    c = std::move(blank);
+  }
   collect(seed, c);
-  std::vector<std::int32_t> old;
+  std::vector<std::int32_t>& old = trial_old_;
   c.volume = absorbed_volume(c, old);
   // Quick refusal (most candidates): V_c(r) rises with r, so the merge holds only if the liquid
   // reaches V_c at the smallest radius where every meniscus exists and the new throat's menisci
@@ -536,7 +688,8 @@ bool FunicularLiquid::try_merge(std::uint32_t seed, std::uint32_t new_face, bool
     }
   bool any = false;
   for (const MeniscusSite& m : c.menisci) any = any || !m.closed;
-  if (any && c.volume < cluster_volume_at(c, need, false)) return false;
+  // (The lower bound decides most refusals without inverting every bridge's P(V).)
+  if (any && (c.volume < cluster_volume_below(c, need) || c.volume < cluster_volume_at(c, need, false))) return false;
   solve(c);
   if (!c.feasible) return false;
   if (check_new_face)

@@ -203,6 +203,14 @@ class FunicularLiquid {
   void set_gaps(std::span<const Vec3> position, const Domain& domain);  // per-face bridges, bridges per grain, rupture volumes
   std::int64_t bridge_of(std::uint32_t slot_a, std::uint32_t slot_b) const;
   std::optional<double> bridge_volume_at(std::uint32_t b, double pressure) const;  // nullopt: cannot span the gap
+  std::optional<double> bridge_volume_solve(std::uint32_t b, double pressure) const;  // bridge_volume_at unmemoised
+  // Bounds [lo, hi] on what Eq. 7 takes for bridge b at `pressure` (its volume there, the stable
+  // volume where none spans), from the bracket the inversion would start from, without inverting.
+  void bridge_volume_bounds(std::uint32_t b, double pressure, double& lo, double& hi) const;
+  double bridge_high_pressure(std::uint32_t b) const;  // P at the table's largest volume (memoised)
+  // P at the present volume (k < 0) or at the k-th node of the bracket search up (up) or down
+  // from it, memoised for the present volume; `log_volume` is that node's log V.
+  double bridge_node_pressure(std::uint32_t b, bool up, int k, double log_volume) const;
   double bridge_pressure_of(std::uint32_t b, double volume) const;
   double filling_angle(std::uint32_t b, double volume) const;
   double bridge_area(std::uint32_t b, double volume) const;
@@ -217,6 +225,11 @@ class FunicularLiquid {
   // living bridges shared by throats), with its menisci and bridge shares.
   void collect(std::uint32_t seed, Cluster& c);
   double cluster_volume_at(Cluster& c, double radius, bool place) const;  // Eq. 6-7
+  double menisci_volume_at(Cluster& c, double radius, bool place) const;  // its pores and menisci
+  // A lower bound on cluster_volume_at(c, radius, false) (the same sum with each bridge's lower
+  // bound: rounding is monotone, so the sum in the same order is not larger).
+  double cluster_volume_below(Cluster& c, double radius) const;
+  double entry_of(std::uint32_t face, int side) const;  // pores::entry_radius of the throat, memoised
   void bracket(Cluster& c) const;      // entry radii: the lower end of the radius bracket
   void place(Cluster& c, double radius);
   void hold_bridges(const Cluster& c);  // its bridges' volumes at its pressure (installed clusters)
@@ -271,6 +284,40 @@ class FunicularLiquid {
   // smallest volume and lowest pressure of a bridge in a cluster.
   std::vector<double> stable_volume_, stable_pressure_;
   bool sites_ready_ = false;
+  // Exact memos of pure functions (docs/PERFORMANCE.md, "The funicular model"): Eq. 6-7 is
+  // evaluated again and again over the same menisci and bridges (the i1 candidates next to a
+  // large cluster, the first bracket ends of each solve), so each meniscus side and each bridge
+  // keeps its last kMemo results, keyed by the bits of every input that varies (the radius; the
+  // pressure and the bridge's present volume, where its inversion starts). A hit returns the
+  // value the function computed before, so results stay bitwise. Used only while sites_ready_,
+  // and emptied where prepare_sites recomputes (the gaps, the geometry or the bridges changed):
+  // code that moves vertices or changes a gap must leave sites_ready_ false, as set_gaps does.
+  static constexpr int kMemo = 4;
+  struct MeniscusMemo {
+    std::uint64_t r = 0;
+    double volume = 0;
+    bool exists = false, valid = false;
+  };
+  struct BridgeMemo {
+    std::uint64_t pressure = 0, v0 = 0;
+    double volume = 0;
+    bool spans = false, valid = false;
+  };
+  mutable std::vector<std::array<MeniscusMemo, kMemo>> meniscus_memo_;  // per face side (2 f + s)
+  mutable std::vector<double> entry_memo_;                              // per face side; NaN: not yet
+  mutable std::vector<std::array<BridgeMemo, kMemo>> bridge_memo_;      // per bridge
+  // The inversion's first table values per bridge: P at its present volume v0 and at the bracket
+  // search's nodes up and down from it (they depend on v0 alone), and P at the largest volume.
+  static constexpr int kNodes = 4;
+  struct NodeMemo {
+    std::uint64_t v0 = 0;
+    bool valid = false;
+    std::uint8_t n_up = 0, n_down = 0;
+    double p0 = 0;
+    std::array<double, kNodes> up{}, down{};
+  };
+  mutable std::vector<NodeMemo> node_memo_;
+  mutable std::vector<double> p_high_memo_;  // NaN: not yet
   bool moving_ = false;
   double point_radius_ = 0;  // 1e-9 of the largest grain radius
 
@@ -289,7 +336,10 @@ class FunicularLiquid {
   std::vector<std::uint8_t> deferred_face_, deferred_cell_;  // refused in this relaxation
   std::vector<std::uint32_t> face_stamp_, cell_stamp_, queue_;
   std::uint32_t stamp_ = 0;
-  std::vector<std::pair<std::int64_t, std::int64_t>> pair_scratch_;
+  std::vector<std::uint32_t> bridge_stamp_, bridge_list_;  // collect's bridges of the member faces
+  std::vector<std::int64_t> cell_list_;                    // collect's cells of one bridge's menisci
+  Cluster trial_;                                          // try_merge's candidate
+  std::vector<std::int32_t> trial_old_;                    // the bodies it would take over
   std::vector<std::int32_t> dirty_;  // clusters whose volume changed
   Report report_;
 };
