@@ -30,12 +30,32 @@ std::vector<Wall> make_walls(const scene::Scene& s) {
   return walls;
 }
 
-void build_particles(const scene::Scene& scene, SimulationState& state, std::ostream* progress) {
+void build_particles(const scene::Scene& scene, SimulationState& state, const parallel::Communicator& comm,
+                     std::ostream* progress) {
   Particles& p = state.particles;
   std::vector<scene::ParticleRow> rows = scene.rows;
   if (scene.source == scene::Scene::Source::Generate) {
-    const auto packing = packing::generate_packing(scene.generate, state.domain, state.walls, scene.file,
-                                                   progress);
+    // Rank 0 generates and sends the packing: every rank would compute the same one, and a dense
+    // packing takes a minute (1750 grains grown to 0.64), so the others wait instead of competing
+    // for the node's cores. A refusal is every rank's.
+    packing::Packing packing;
+    std::string problem;
+    if (comm.rank() == 0) {
+      try {
+        packing = packing::generate_packing(scene.generate, state.domain, state.walls, scene.file, progress);
+      } catch (const InputError& e) {
+        problem = e.what();
+      }
+    }
+    comm.sleeping_barrier();
+    comm.broadcast(problem);
+    if (!problem.empty()) throw InputError(problem);
+    std::uint64_t count = packing.position.size();
+    comm.broadcast(&count, 1);
+    packing.position.resize(count);
+    packing.radius.resize(count);
+    comm.broadcast(packing.position.data(), count);
+    comm.broadcast(packing.radius.data(), count);
     rows.resize(packing.position.size());
     for (std::size_t k = 0; k < rows.size(); ++k) rows[k] = {packing.position[k], packing.radius[k], {}};
   }

@@ -140,7 +140,7 @@ std::optional<std::vector<std::int32_t>> Simulation::initial_state() {
   state_.box = find_wall_box(state_.walls, scene_.domain_length());
   std::optional<std::vector<std::int32_t>> saved_owners;
   if (options_.restart.empty()) {
-    build_particles(scene_, state_, options_.progress && rank_ == 0 ? &std::cout : nullptr);
+    build_particles(scene_, state_, comm_, options_.progress && rank_ == 0 ? &std::cout : nullptr);
     glue_to_walls(scene_, state_);
     liquid_->start(state_);
   } else {

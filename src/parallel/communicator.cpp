@@ -1,6 +1,8 @@
 #include "wetcd/parallel/communicator.hpp"
 
 #include <algorithm>
+#include <chrono>
+#include <thread>
 #include <limits>
 
 #include "wetcd/core/errors.hpp"
@@ -58,8 +60,24 @@ std::uint64_t Communicator::exclusive_sum(std::uint64_t v) const {
 
 void Communicator::barrier() const { MPI_Barrier(comm_); }
 
+void Communicator::sleeping_barrier() const {
+  if (size_ <= 1) return;
+  MPI_Request request;
+  MPI_Ibarrier(comm_, &request);
+  for (int done = 0;;) {
+    MPI_Test(&request, &done, MPI_STATUS_IGNORE);
+    if (done) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+}
+
 void Communicator::broadcast_bytes(void* data, std::size_t bytes, int root) const {
-  if (size_ > 1 && bytes > 0) MPI_Bcast(data, int(bytes), MPI_BYTE, root, comm_);
+  if (size_ <= 1) return;
+  // MPI counts are int: 1 GiB pieces, so that a buffer of any size goes whole.
+  constexpr std::size_t kPiece = std::size_t(1) << 30;
+  auto* bytes_at = static_cast<unsigned char*>(data);
+  for (std::size_t done = 0; done < bytes; done += kPiece)
+    MPI_Bcast(bytes_at + done, int(std::min(kPiece, bytes - done)), MPI_BYTE, root, comm_);
 }
 
 void Communicator::exchange_flat_bytes(const void* send, const std::vector<std::size_t>& send_counts, void* recv,

@@ -17,9 +17,10 @@ Domain make_domain(const scene::Scene& s);
 // The walls of the scene, each made by its control (wall_controls.hpp).
 std::vector<Wall> make_walls(const scene::Scene& s);
 
-// A new run: the listed, read or generated grains at rest (progress of the generator to
-// `progress` if not null).
-void build_particles(const scene::Scene& scene, SimulationState& state, std::ostream* progress);
+// A new run: the listed, read or generated grains at rest, on every rank (rank 0 generates a
+// packing and sends it; progress of the generator to `progress` if not null). Collective.
+void build_particles(const scene::Scene& scene, SimulationState& state, const parallel::Communicator& comm,
+                     std::ostream* progress);
 // Grains within a wall's glue_depth are glued to it (rough walls) and made dry.
 void glue_to_walls(const scene::Scene& scene, SimulationState& state);
 

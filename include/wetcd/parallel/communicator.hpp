@@ -31,6 +31,10 @@ class Communicator {
   // Sum over the ranks below this one (0 on rank 0).
   std::uint64_t exclusive_sum(std::uint64_t v) const;
   void barrier() const;
+  // A barrier whose waiting ranks sleep (a millisecond between polls) instead of spinning as
+  // MPI_Barrier does: for a long wait on one rank's serial work, so that the waiting ranks leave
+  // the node's cores to others.
+  void sleeping_barrier() const;
   // Concatenation in rank order of every rank's `local` (counts[r] values from rank r, at
   // displacements[r] of `all`); no allocation.
   void all_gather(std::span<const double> local, std::span<double> all, const std::vector<int>& counts,
