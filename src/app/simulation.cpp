@@ -91,6 +91,21 @@ Simulation::Simulation(scene::Scene scene, RunOptions options, const parallel::C
     if (phase.until.kind == scene::PhaseEnd::Kind::WallPosition)
       for (const Wall& w : state_.walls)
         if (w.name == phase.until.wall) phase_wall_side_ = w.normal_position() < phase.until.value ? -1 : 1;
+    // The series column of the quantity the phase's condition watches (the same quantity:
+    // kinetic_energy is translation plus rotation, as the condition's).
+    std::string watched;
+    switch (phase.until.kind) {
+      case scene::PhaseEnd::Kind::SolidFraction: watched = "solid_fraction"; break;
+      case scene::PhaseEnd::Kind::KineticEnergy: watched = "kinetic_energy"; break;
+      case scene::PhaseEnd::Kind::AxialStrain: watched = "axial_strain"; break;
+      case scene::PhaseEnd::Kind::WallPosition: watched = "wall." + phase.until.wall + ".position"; break;
+      default: break;
+    }
+    if (!watched.empty()) {
+      const std::vector<std::string> columns = series_columns();
+      const auto it = std::find(columns.begin(), columns.end(), watched);
+      if (it != columns.end()) condition_column_ = it - columns.begin();
+    }
   }
 }
 
@@ -111,6 +126,17 @@ void Simulation::enter_phase() {
     }
   } else {
     phase_ = 0;
+  }
+  // The steps of the phases after this one, where they end on steps or time (for the ETA).
+  for (std::size_t k = std::size_t(phase_) + 1; k < phases; ++k) {
+    const scene::PhaseEnd& end = scene_.protocol[k].until;
+    if (end.kind == scene::PhaseEnd::Kind::Steps)
+      later_phase_steps_.push_back(end.steps);
+    else if (end.kind == scene::PhaseEnd::Kind::Time)
+      later_phase_steps_.push_back(
+          std::max<std::uint64_t>(1, std::llround(end.value / scene::phase_scene(scene_, k).dt)));
+    else
+      later_phase_steps_.push_back(std::nullopt);
   }
   scene_ = scene::phase_scene(scene_, std::min<std::size_t>(std::size_t(phase_), phases - 1));
 }
@@ -304,6 +330,46 @@ void Simulation::progress_line(const std::vector<double>& row, double wall_secon
   if (phase_ >= 0)
     std::snprintf(inertial + std::strlen(inertial), sizeof inertial - std::strlen(inertial), " phase=%lld",
                   static_cast<long long>(phase_));
+  // A protocol: the time left to its end (or, where a later phase ends on a condition, to this
+  // phase's end), at this run's cost per step; nothing where no estimate exists.
+  char protocol_eta[160] = "";
+  if (phase_ >= 0 && std::size_t(phase_) < scene_.protocol.size()) {
+    const scene::PhaseEnd& end = scene_.protocol[phase_].until;
+    const std::uint64_t elapsed = state_.step - phase_start_step_;
+    std::optional<double> left;
+    std::string by = "steps";
+    if (end.kind == scene::PhaseEnd::Kind::Steps || end.kind == scene::PhaseEnd::Kind::Time) {
+      const std::uint64_t n = end.kind == scene::PhaseEnd::Kind::Steps
+                                  ? end.steps
+                                  : std::max<std::uint64_t>(1, std::llround(end.value / state_.dt));
+      left = double(n > elapsed ? n - elapsed : 0);
+      if (end.kind == scene::PhaseEnd::Kind::Time) by = "time";
+    } else if (condition_column_ >= 0) {
+      condition_rows_.push_back({double(state_.step), row[std::size_t(condition_column_)]});
+      constexpr std::size_t kRecentRows = 5;  // the rate over about the last few rows
+      if (condition_rows_.size() > kRecentRows) condition_rows_.erase(condition_rows_.begin());
+      double target = end.value;
+      bool rising = true, logarithmic = false;
+      switch (end.kind) {
+        case scene::PhaseEnd::Kind::SolidFraction: by = "solid_fraction"; break;
+        case scene::PhaseEnd::Kind::AxialStrain: by = "axial_strain"; break;
+        case scene::PhaseEnd::Kind::KineticEnergy:  // decays about exponentially
+          by = "kinetic_energy", rising = false, logarithmic = true;
+          break;
+        default:  // a wall's position, reached from the side it began on
+          by = "wall " + end.wall, rising = phase_wall_side_ < 0;
+          break;
+      }
+      left = steps_to_condition(condition_rows_, target, rising, logarithmic);
+    }
+    if (left && run_steps > 0) {
+      const std::optional<double> total = protocol_steps_left(left, later_phase_steps_);
+      std::snprintf(protocol_eta, sizeof protocol_eta, " ETA %s %s (phase %lld/%zu by %s%s)",
+                    total ? "protocol" : "phase", format_duration(per_step * (total ? *total : *left)).c_str(),
+                    static_cast<long long>(phase_) + 1, scene_.protocol.size(), by.c_str(),
+                    total ? "" : ", later phases on conditions");
+    }
+  }
   // At the end of the line: a warning when many steps since the previous row were capped.
   char warning[448] = "";
   const std::uint64_t capped = state_.capped_steps;
@@ -325,10 +391,10 @@ void Simulation::progress_line(const std::vector<double>& row, double wall_secon
   // first, so that a terminal too narrow for the line still shows them.
   char line[1024];
   std::snprintf(line, sizeof line,
-                "step %" PRIu64 "/%" PRIu64 " (%5.1f%%) %.3g steps/s ETA %.0f s t=%.6g iterations=%" PRIu64
+                "step %" PRIu64 "/%" PRIu64 " (%5.1f%%) %.3g steps/s ETA %.0f s%s t=%.6g iterations=%" PRIu64
                 " residual=%.2e violation=%.2e contacts=%.0f%s%s",
                 state_.step, scene_.steps, 100 * done, rate, per_step * double(scene_.steps - state_.step),
-                state_.time(), state_.last_solve.iterations, state_.last_solve.residual,
+                protocol_eta, state_.time(), state_.last_solve.iterations, state_.last_solve.residual,
                 state_.last_solve.violation.largest(), row[7] + row[8], inertial, warning);
   if (!progress_in_place_) {
     std::printf("%s\n", line);  // a batch log: one line per row

@@ -396,7 +396,18 @@ std::string scene_keys_markdown() {
         "the next one), `phase_start_step` and `phase_start_time`, so a restart anywhere continues the protocol "
         "where it was. Every checkpoint also holds `time_origin` and `step_origin`, where the present time step "
         "began: `time = time_origin + (step - step_origin) dt`, so that the time goes on when a phase or a "
-        "restart changes `time.dt`.\n";
+        "restart changes `time.dt`.\n"
+        "\nIn a protocol the progress line adds, after the run's `ETA` (to `time.steps`), the time left to the "
+        "protocol's end: `ETA protocol ~12 min (phase 3/4 by axial_strain)` (phase 3 of 4, 1-based; `phase=` "
+        "shows its 0-based index). The steps left are those of the present phase plus those of every later "
+        "phase, at this run's (this phase's) wall time per step. A phase that ends on steps or time has its "
+        "steps left known; one that ends on a condition is extrapolated from the rate of its quantity "
+        "(`solid_fraction`, `axial_strain`, `wall.NAME.position`; the logarithm of `kinetic_energy`, which "
+        "decays about exponentially) by least squares over the phase's last five rows (at most) in this run. "
+        "Where a later phase ends on a condition the protocol's end cannot be estimated and the line gives the "
+        "present phase's end instead (`ETA phase ~3 min (phase 1/3 by solid_fraction, later phases on "
+        "conditions)`); where the present phase has no estimate (fewer than two rows in this run, or its "
+        "quantity standing still or moving away from its target) it gives none.\n";
   // Each liquid model's columns and file groups, in registry order.
   for (const auto& m : liquid_models()) {
     if (!m.reference) continue;

@@ -13,6 +13,7 @@
 
 #include "wetcd/app/non_finite_guard.hpp"
 #include "wetcd/app/pipeline.hpp"
+#include "wetcd/app/protocol_eta.hpp"
 #include "wetcd/app/state.hpp"
 #include "wetcd/app/walled_sample.hpp"
 #include "wetcd/io/series_writer.hpp"
@@ -116,6 +117,12 @@ class Simulation {
   double phase_start_time_ = 0;
   bool phase_ended_ = false;
   double phase_wall_side_ = 0;  // until a wall's position: the side of it the wall started on
+  // The progress line's ETA to the protocol's end (app/protocol_eta.hpp): the steps of each phase
+  // after this one (nullopt: it ends on a condition), the series column the present phase's
+  // condition watches (-1: none) and its values at this run's recent rows (rank 0).
+  std::vector<std::optional<std::uint64_t>> later_phase_steps_;
+  std::ptrdiff_t condition_column_ = -1;
+  std::vector<ConditionSample> condition_rows_;
   std::string phase_end_checkpoint_;
   std::string last_checkpoint_;  // the newest complete checkpoint this run knows (or its restart's)
   bool progress_in_place_ = false;  // stdout is a terminal: the progress line is rewritten in place
