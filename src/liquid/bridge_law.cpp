@@ -62,8 +62,12 @@ double BridgeLaw::force(double volume, double gap, double radius) const {
 }
 
 BridgeLaw::TablePoint BridgeLaw::table_point(double v, double g) const {
-  const double vmin = table_->axes().volume.front();
-  if (!(v <= table_->axes().volume.back()))
+  const double vmin = table_->axes().volume.front(), vmax = table_->axes().volume.back();
+  // A bridge held at the table's largest volume (table_volume_limit: vmax R R R) reads back as
+  // V / (R R R), which can exceed vmax by an ulp; round-off past the end counts as the end, with
+  // the table's own slack (BridgeTable::covers).
+  if (v > vmax && v <= vmax * (1 + 1e-12)) v = vmax;
+  if (!(v <= vmax))
     throw RuntimeFailure("a liquid bridge holds V/R^3 = " + std::to_string(v) + ", beyond the bridge table (" +
                          std::to_string(table_->axes().volume.back()) + "); lower liquid.max_bridge_volume");
   double stretch = 1;  // small-bridge similarity below the table

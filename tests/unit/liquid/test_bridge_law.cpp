@@ -243,6 +243,25 @@ TEST(BridgeLaw, PressureBeyondTheTableNamesMaxBridgeVolume) {
   }
 }
 
+// A bridge held at the table's largest volume, table_volume_limit(R) = vmax R R R (a funicular
+// free bridge capped there), reads back as V / (R R R), one ulp above vmax for R = 1.0619642063190884
+// (a grain of input/triaxial_funicular_grains.txt, which stopped the run at its set-up): it is the
+// table's end, with the pressure and filling angle of V/R^3 = vmax exactly.
+TEST(BridgeLaw, TableLimitReadsBackAsTheTablesEnd) {
+  const auto table = default_table();
+  if (!table) GTEST_SKIP() << "data/bridge_table.h5 not generated";
+  const BridgeLaw law(liquid_of("bridge_force: table, contact_angle: 5"), table);
+  const double R = 1.0619642063190884, vmax = table->axes().volume.back();
+  const double V = law.table_volume_limit(R);
+  ASSERT_GT(V / (R * R * R), vmax);  // the round-off this test is about
+  const double exact = vmax * (R * R * R);
+  ASSERT_LE(exact / (R * R * R), vmax);
+  for (double s : {0.0, 0.01, 0.05}) {
+    EXPECT_EQ(law.pressure(V, s, R), law.pressure(exact, s, R)) << "gap " << s;
+    EXPECT_EQ(law.filling_angle(V, s, R), law.filling_angle(exact, s, R)) << "gap " << s;
+  }
+}
+
 // ---- filling angle and the volume at a pressure (always from the table) ---------------------
 
 // The filling angle is the table's at V/R^3 and s/R (an angle: no scale). Below the table's
