@@ -161,9 +161,11 @@ void FunicularLiquid::prepare_sites() {
   std::vector<std::uint32_t> count(nb + 1, 0);
   for (std::size_t f = 0; f < nf; ++f)
     for (int k = 0; k < 3; ++k) {
-      const std::uint32_t a = net_->vertex_grain[net_->face_vertex[f][(k + 1) % 3]];
-      const std::uint32_t c = net_->vertex_grain[net_->face_vertex[f][(k + 2) % 3]];
-      const std::int64_t b = bridge_of(a, c);
+      const std::uint32_t va = net_->face_vertex[f][(k + 1) % 3], vc = net_->face_vertex[f][(k + 2) % 3];
+      const std::uint32_t a = net_->vertex_grain[va], c = net_->vertex_grain[vc];
+      // An edge to a wall foot (radius 0; its vertex_grain is the grain whose foot it is) is no
+      // grain pair: the walls are dry, so it carries no bridge.
+      const std::int64_t b = net_->vradius[va] == 0 || net_->vradius[vc] == 0 ? -1 : bridge_of(a, c);
       face_bridge_[f][k] = b;
       if (b >= 0) ++count[b + 1];
     }
@@ -372,7 +374,14 @@ void FunicularLiquid::bracket(Cluster& c) const {
   c.limiting = 0;
   for (std::size_t k = 0; k < c.menisci.size(); ++k) {
     MeniscusSite& m = c.menisci[k];
-    const double e = pores::entry_radius(throat(m.face, m.side), par_.contact_angle);
+    // A throat of one grain and a dry wall (two or three wall feet among its corners) holds no
+    // meniscus: the three-sphere meniscus has no meaning there (entry radii of 5-20 R, cylinder
+    // volumes of -1e3 R^3 at them, which let a cluster of almost no liquid fill every pore of a
+    // closed wall box), and the walls are dry. Closed, as the hull of an open side is.
+    int feet = 0;
+    for (int k = 0; k < 3; ++k) feet += net_->vradius[net_->face_vertex[m.face][k]] == 0;
+    const double e = feet >= 2 ? std::numeric_limits<double>::infinity()
+                               : pores::entry_radius(throat(m.face, m.side), par_.contact_angle);
     m.closed = !std::isfinite(e);
     if (!m.closed && e > c.entry) c.entry = e, c.limiting = k;
   }
@@ -762,8 +771,10 @@ std::uint64_t FunicularLiquid::i2_melrose() {
     const Side& side = sides_[m.face][m.side];
     const std::uint32_t l = side.fourth;
     const std::uint32_t gl = net_->vertex_grain[l];
+    if (net_->vradius[l] == 0) return false;  // a wall foot: no bridge to it (dry walls)
     const pores::Throat t = throat(m.face, m.side);
     for (int i = 0; i < 3; ++i) {
+      if (net_->vradius[side.corner[i]] == 0) continue;
       const std::int64_t b = bridge_of(net_->vertex_grain[side.corner[i]], gl);
       if (b < 0 || !bridge_alive_[b] || bridge_owner_[b] == k) continue;
       const double beta = 2 * filling_angle(std::uint32_t(b), bridge_volume_[b]);
