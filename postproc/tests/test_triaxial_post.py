@@ -271,3 +271,78 @@ def test_cli(tmp_path, capsys):
     capsys.readouterr()
     assert main(["triaxial", str(tmp_path / "missing")]) == 1
     assert "run directory not found" in capsys.readouterr().err
+
+
+# ---- Fig. 20: morphology counts relative to the start of compression --------------------------
+
+FUNICULAR_SCENE = SCENE.replace("name: triaxial", "name: triaxial_funicular").replace(
+    "LIQUID", "liquid:\n  model: funicular\n  content: 0.002\n"
+              "  source: {kind: condensation, rate: 20, until_content: 0.06}\n"
+              "protocol:\n  - {name: condense, until: {steps: 20}}\n"
+              "  - {name: compress, zero_strain: true, until: {axial_strain: 0.02}}").replace("stress: S", "stress: 40")
+
+# Hand-worked rows: a condensation phase (phase 0) and the compression (phase 1). The start of
+# compression is the condensation's last row (its end; its strain 3e-5 from the walls' first
+# positions counts as 0: zero_strain). Relative to it: bridges 1000 -> 1, 0.95, 0.9, 0.8;
+# trimers 20 -> 1, 1.1, 1.25, 1.5; pentamers none at the start (no relative count); heptamers
+# 4 -> 1, 1, 0.5, 0.25; tetrahedral 5 -> 1, 1, 1.2, 2; large 1 -> 1, 2, 3, 3.
+MORPHOLOGY_ROWS = [
+    # phase, axial_strain, bridges, trimers, pentamers, heptamers, tetrahedral, large
+    (0, 0.0, 700, 3, 1, 0, 0, 0),
+    (0, 3e-5, 1000, 20, 0, 4, 5, 1),
+    (1, 0.0025, 1000, 20, 0, 4, 5, 1),
+    (1, 0.005, 950, 22, 1, 4, 5, 2),
+    (1, 0.01, 900, 25, 2, 2, 6, 3),
+    (1, 0.02, 800, 30, 3, 1, 10, 3),
+]
+
+
+def write_morphology_run(d: Path, rows=MORPHOLOGY_ROWS, drop=()):
+    d.mkdir(parents=True)
+    (d / "scene.resolved.yaml").write_text(FUNICULAR_SCENE)
+    names = ["step", "sigma_1", "sigma_3", "q", "p", "axial_strain", "volumetric_strain", "phase", "n_bridges",
+             "n_trimers", "n_pentamers", "n_heptamers", "n_tetrahedral", "n_large"]
+    names = [n for n in names if n not in drop]
+    with open(d / "series.csv", "w") as f:
+        f.write(",".join(names) + "\n")
+        for k, (ph, ea, *n) in enumerate(rows):
+            cells = dict(step=10 * k, sigma_1=45.0, sigma_3=40.0, q=5.0, p=41.0 + 2 / 3, axial_strain=ea,
+                         volumetric_strain=0.0, phase=ph, n_bridges=n[0], n_trimers=n[1], n_pentamers=n[2],
+                         n_heptamers=n[3], n_tetrahedral=n[4], n_large=n[5])
+            f.write(",".join(repr(cells[c]) if isinstance(cells[c], float) else str(cells[c]) for c in names) + "\n")
+    return d
+
+
+def test_morphology_relative_to_the_start_of_compression(tmp_path):
+    from wetcd_post.triaxial import morphology_run
+    r = morphology_run(write_morphology_run(tmp_path / "run"))
+    assert r.name == "triaxial_funicular" and r.wc == 0.06 and r.sigma3 == 40
+    assert list(r.axial_strain) == [0.0, 0.0025, 0.005, 0.01, 0.02]
+    assert r.start == {"n_bridges": 1000, "n_trimers": 20, "n_pentamers": 0, "n_heptamers": 4,
+                       "n_tetrahedral": 5, "n_large": 1}
+    expect = {"n_bridges": [1, 1, 0.95, 0.9, 0.8], "n_trimers": [1, 1, 1.1, 1.25, 1.5],
+              "n_heptamers": [1, 1, 1, 0.5, 0.25], "n_tetrahedral": [1, 1, 1, 1.2, 2], "n_large": [1, 1, 2, 3, 3]}
+    for c, v in expect.items():
+        np.testing.assert_allclose(r.relative(c), v, rtol=1e-15, atol=0, err_msg=c)
+    assert np.all(np.isnan(r.relative("n_pentamers")))
+
+
+def test_morphology_table_and_figure(tmp_path, capsys):
+    d = write_morphology_run(tmp_path / "run")
+    assert main(["triaxial", "--morphology", str(d), "--png-prefix", str(tmp_path / "fig")]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[0].startswith("triaxial_funicular: counts relative to the start of compression (Wc = 6 %, sigma3 = 40)")
+    assert "bridges 1000, trimers 20, pentamers 0" in out[0]
+    # the rows nearest to 0, 0.5, 1, 2 % (3 % lies beyond the last row)
+    assert out[2:6] == ["0.0000  1.000  1.000  n/a  1.000  1.000  1.000",
+                        "0.0050  0.950  1.100  n/a  1.000  1.000  2.000",
+                        "0.0100  0.900  1.250  n/a  0.500  1.200  3.000",
+                        "0.0200  0.800  1.500  n/a  0.250  2.000  3.000"]
+    assert out[6].endswith("fig_morphology.png") and (tmp_path / "fig_morphology.png").stat().st_size > 0
+
+
+def test_morphology_needs_the_funicular_columns(tmp_path):
+    from wetcd_post.triaxial import morphology_run
+    d = write_morphology_run(tmp_path / "run", drop=("n_large",))
+    with pytest.raises(ValueError, match="n_large"):
+        morphology_run(d)

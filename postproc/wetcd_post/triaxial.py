@@ -491,6 +491,111 @@ def format_tables(runs: Sequence[TriaxialRun], peaks: Sequence[PeakState], envs:
     return "\n".join(lines)
 
 
+# --------------------------------------------------------------------------------------------
+# Fig. 20: the liquid's morphology during the compression
+
+#: The funicular model's morphology counts (series columns, docs/FUNICULAR.md) and their labels.
+MORPHOLOGIES = (("n_bridges", "bridges"), ("n_trimers", "trimers"), ("n_pentamers", "pentamers"),
+                ("n_heptamers", "heptamers"), ("n_tetrahedral", "tetrahedral"), ("n_large", "large"))
+
+
+@dataclass
+class MorphologyRun:
+    """The morphology counts over the compression phase of one run (its last phase)."""
+    directory: Path
+    name: str                      # the scene's name
+    wc: float                      # the content the scene sets out to reach (see morphology_run)
+    sigma3: float
+    axial_strain: np.ndarray
+    counts: Dict[str, np.ndarray]  # column -> counts, one per row
+    start: Dict[str, float]        # column -> count at the compression's first row
+
+    def relative(self, column: str) -> np.ndarray:
+        """Counts over their value at the compression's start; nan throughout where that is 0."""
+        n0 = self.start[column]
+        if not n0 > 0:
+            return np.full(self.axial_strain.size, math.nan)
+        return self.counts[column] / n0
+
+
+def morphology_run(directory: PathLike) -> MorphologyRun:
+    """The compression phase of a funicular triaxial run (the last phase in the series): axial
+    strain and the counts of each morphology, from the start of compression. In a protocol the
+    start is the previous phase's last row (its end, the state the compression starts from),
+    at axial strain 0 where the compression phase has zero_strain (else at the strain the series
+    gives it); without an earlier phase, the first row. Wc is the condensation's target
+    (liquid.source.until_content) where the scene has one, else liquid.content."""
+    run = read_run(directory)  # the compression phase, sigma3, the checks
+    d = Path(directory)
+    s = read_series(d)
+    missing = [c for c, _ in MORPHOLOGIES if c not in s]
+    if missing:
+        raise ValueError(f"{series_path(d)}: no column(s) {missing}: not a funicular run (liquid.model: "
+                         f"funicular writes n_bridges ... n_large)")
+    rows = np.flatnonzero(s["phase"] == run.phase) if "phase" in s else np.arange(len(s["q"]))
+    scene = read_scene(d)
+    strain = run.axial_strain
+    if rows[0] > 0:  # the previous phase's end is the compression's start
+        phases = scene.get("protocol") or []
+        zero = run.phase < len(phases) and isinstance(phases[run.phase], dict) and \
+            bool(phases[run.phase].get("zero_strain"))
+        strain = np.concatenate([[0.0 if zero else float(s["axial_strain"][rows[0] - 1])], strain])
+        rows = np.concatenate([[rows[0] - 1], rows])
+    source = ((scene.get("liquid") or {}).get("source") or {}) if isinstance(scene.get("liquid"), dict) else {}
+    wc = float(source["until_content"]) if isinstance(source, dict) and source.get("until_content") is not None \
+        else run.wc
+    counts = {c: np.asarray(s[c][rows], dtype=float) for c, _ in MORPHOLOGIES}
+    return MorphologyRun(directory=d, name=str(scene.get("name", d.name)), wc=wc, sigma3=run.sigma3,
+                         axial_strain=strain, counts=counts,
+                         start={c: float(v[0]) for c, v in counts.items()})
+
+
+def morphology_table(run: MorphologyRun, strains: Sequence[float] = (0.0, 0.005, 0.01, 0.02, 0.03)) -> str:
+    """Relative counts at the rows nearest to the given axial strains (strains beyond the run's
+    last row are left out), with the counts at the start."""
+    head = "eps_A(row)  " + "  ".join(label for _, label in MORPHOLOGIES)
+    lines = [f"{run.name}: counts relative to the start of compression (Wc = {100 * run.wc:g} %, "
+             f"sigma3 = {run.sigma3:g}); at the start: " +
+             ", ".join(f"{label} {run.start[c]:g}" for c, label in MORPHOLOGIES), head]
+    ea = run.axial_strain
+    for target in strains:
+        if not target <= np.nanmax(ea) + 1e-12:
+            continue
+        k = int(np.nanargmin(np.abs(ea - target)))
+        cells = []
+        for c, _ in MORPHOLOGIES:
+            r = run.relative(c)[k]
+            cells.append("n/a" if not np.isfinite(r) else f"{r:.3f}")
+        lines.append(f"{ea[k]:.4f}  " + "  ".join(cells))
+    return "\n".join(lines)
+
+
+def plot_morphology(runs: Sequence[MorphologyRun], png: PathLike) -> Path:
+    """Fig. 20 a: each morphology's count over its value at the start of compression, against
+    the axial strain (one panel per run). A morphology absent at the start has no relative count
+    and is left out (the legend says so)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, len(runs), figsize=(6.4 * len(runs), 4.6), squeeze=False)
+    for ax, run in zip(axes[0], runs):
+        for c, label in MORPHOLOGIES:
+            n0 = run.start[c]
+            if n0 > 0:
+                ax.plot(100 * run.axial_strain, run.relative(c), lw=1.2, label=f"{label} (N0 = {n0:g})")
+            else:
+                ax.plot([], [], " ", label=f"{label}: none at the start")
+        ax.axhline(1.0, color="0.6", lw=0.8)
+        ax.set_xlabel("axial strain eps_A (%)")
+        ax.set_ylabel("N / N0, N0 at the start of compression (-)")
+        ax.set_title(f"{run.name}: morphologies during compression\n"
+                     f"Wc = {100 * run.wc:g} %, sigma3 = {run.sigma3:g} (force/length^2)", fontsize="medium")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize="x-small")
+    return _save(fig, png)
+
+
 def add_commands(sub) -> None:
     """Register 'triaxial' on an argparse sub-parser set."""
     s = sub.add_parser("triaxial", help="Fig. 19: peak states, Mohr-Coulomb envelopes per Wc, curves (PNG, table)")
@@ -498,9 +603,19 @@ def add_commands(sub) -> None:
                                                           "out/triaxial_sweep/s*_w*")
     s.add_argument("--png-prefix", help="images PREFIX_curves.png, PREFIX_envelope.png, PREFIX_parameters.png "
                                         "(default: triaxial in the first run's parent directory)")
+    s.add_argument("--morphology", action="store_true",
+                   help="Fig. 20 instead: the funicular morphology counts (n_bridges ... n_large) relative to "
+                        "the start of compression against the axial strain, PREFIX_morphology.png and a table")
 
 
 def run_command(args) -> int:
+    if args.morphology:
+        runs = [morphology_run(d) for d in args.dirs]
+        for r in runs:
+            print(morphology_table(r))
+        prefix = args.png_prefix or str(Path(args.dirs[0]).resolve().parent / "triaxial")
+        print(plot_morphology(runs, f"{prefix}_morphology.png"))
+        return 0
     runs = [read_run(d) for d in args.dirs]
     peaks = [peak_state(r) for r in runs]
     envs = envelopes(runs, peaks)

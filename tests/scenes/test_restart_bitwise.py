@@ -39,6 +39,8 @@ STEPS = {
     "input/stress_lid.yaml": 40,
     "input/trimer.yaml": 1600,
     "input/triaxial.yaml": 2,  # (5000 grains grown first: about 30 s a run)
+    # funicular liquid condensing in a closed box of six moving walls (the half inside the source)
+    "input/triaxial_funicular.yaml": 20,
     "tests/scenes/shear_cell_small.yaml": 400,
     # six walls: stress walls on a box whose areas change, a strain-rate top, strains counted
     # from the walls' initial positions in the checkpoint
