@@ -21,6 +21,12 @@ double share_of_first(double volume, double ri, double rj) { return volume * (ri
 
 double angle_between(Vec3 a, Vec3 b) { return std::atan2(norm(cross(a, b)), dot(a, b)); }
 
+// The volume a cluster's bridge is held at where no stable bridge exists at the cluster's
+// pressure: the marginal (smallest stable) bridge, which d3 ruptures next. Where no bridge of the
+// table spans the gap at all (the smallest stable volume is infinite) it holds nothing, at every
+// pressure, and d3 ruptures it as well (the cluster's liquid stays with the cluster).
+double held_without_stable(double stable_volume) { return std::isfinite(stable_volume) ? stable_volume : 0.0; }
+
 }  // namespace
 
 const char* morphology_name(Morphology m) {
@@ -361,7 +367,7 @@ double FunicularLiquid::cluster_volume_at(Cluster& c, double r, bool place) cons
   for (const auto& [b, n] : c.bridge_share) {
     if (n == 0) continue;
     const std::optional<double> vb = bridge_volume_at(b, P);
-    const double vol = vb ? *vb : stable_volume_[b];  // (d3 ruptures it next)
+    const double vol = vb ? *vb : held_without_stable(stable_volume_[b]);  // (d3 ruptures it next)
     v += (0.5 + par_.epsilon) * n * vol;
   }
   return v;
@@ -390,7 +396,7 @@ void FunicularLiquid::hold_bridges(const Cluster& c) {
   if (!std::isfinite(c.radius)) return;
   for (const auto& bs : c.bridge_share) {
     const std::optional<double> vb = bridge_volume_at(bs.first, c.pressure);
-    bridge_volume_[bs.first] = vb ? *vb : stable_volume_[bs.first];
+    bridge_volume_[bs.first] = vb ? *vb : held_without_stable(stable_volume_[bs.first]);
   }
 }
 
@@ -648,7 +654,7 @@ void FunicularLiquid::split(std::int32_t k) {
   };
   auto bridge_part = [&](std::uint32_t b, double r) {
     const std::optional<double> v = bridge_volume_at(b, pores::laplace_pressure(par_.surface_tension, r));
-    return v ? *v : stable_volume_[b];
+    return v ? *v : held_without_stable(stable_volume_[b]);
   };
   auto sum = [&](double r) {
     double v = 0;

@@ -324,3 +324,61 @@ TEST(FunicularCriteria, PoreFillsWhereTwoMenisciTouchInIt) {
     EXPECT_NEAR(L->liquid_volume(), before, 1e-14 * before);
   }
 }
+
+// i2 (Melrose): the trimer on the face (1, 2, 3) of the regular cell, its meniscus into the cell,
+// and a free bridge 0-1 to the fourth grain, of filling angle psi_b = 25 deg (beta = 2 psi_b).
+// The meniscus fires i2 at grain 1 where psi_m(r) + beta / 2 > phi(r) (Sec. 3.3.2); the threshold
+// radius r_i2 from the criterion function alone (bisection of pores::imbibition_i2_melrose). The
+// bridge is small enough that i1 leaves the dry faces (0, 1, 2) and (0, 1, 3) alone (psi_01 +
+// psi_12 < 60 deg at r_i2, asserted). In the regular cell r_i2 lies above i4's radius (M11), as
+// r_i3 does in the i3 test: the trimer placed just above r_i2 fills the pore by i2 (tested
+// before i4), just below by i4, and i2 does not fire there.
+TEST(FunicularCriteria, PoreFillsWhereTheMeniscusMeetsABridgeToTheFourthGrain) {
+  const RegularCell rc = regular_cell();
+  ASSERT_GE(rc.cell, 0);
+  const pores::Throat t = cell_throat(rc.p, 0);  // corners: grains 1, 2, 3
+  const double psi_b = 25 * kPi / 180;
+  const double vb = liquid::young_laplace_bridge_at_filling_angle(psi_b, 0, kTheta).volume;
+  const double beta = 2 * table_law()->filling_angle(vb, 0, 1);  // what the model reads for the bridge
+  ASSERT_NEAR(beta, 2 * psi_b, 1e-2);
+  auto fires = [&](double r) {
+    const pores::Meniscus m = pores::place_meniscus(t, r, kTheta);
+    return m.exists && pores::imbibition_i2_melrose(t, m, 0, rc.p.x[0], beta).fires;
+  };
+  double lo = pores::entry_radius(t, kTheta) * (1 + 1e-9), hi = 0.6;
+  ASSERT_FALSE(fires(lo));
+  ASSERT_TRUE(fires(hi));
+  for (int it = 0; it < 200 && hi - lo > 1e-13 * hi; ++it) (fires(0.5 * (lo + hi)) ? hi : lo) = 0.5 * (lo + hi);
+  const double r_i2 = hi;
+  const double c = std::cos(kTheta), r_i4 = -c + std::sqrt(c * c - 1 + 1.5);  // M11, R_cell = sqrt(6) / 2
+  ASSERT_GT(r_i2, r_i4 * (1 + 1e-3));  // measured 0.34846 against 0.22545
+  for (double f : {1 - 1e-6, 1 + 1e-6}) {
+    auto L = rc.p.liquid();
+    const double v = 0.02;  // the trimer's bridges (as in the i4 test)
+    L->add_bridge(rc.p.site(0, 1), vb);
+    for (auto [i, j] : {std::pair{1u, 2u}, {1u, 3u}, {2u, 3u}}) L->add_bridge(rc.p.site(i, j), v);
+    L->relax();
+    ASSERT_EQ(L->clusters().size(), 0u);
+    const pores::PoreNetwork& net = L->network();
+    std::vector<std::int32_t> faces(net.faces(), -1), cells(net.cells(), -1);
+    faces[rc.face_opposite[0]] = 0;
+    L->restore(L->bridge_volume(), L->bridge_alive(), faces, cells, L->cell_gas(), {net.pore_volume[rc.cell] + 0.1},
+               {f * r_i2}, 0, "test");
+    ASSERT_EQ(L->clusters().size(), 1u);
+    ASSERT_EQ(L->clusters()[0].morphology, funicular::Morphology::Trimer);
+    // i1 cannot take the dry face (0, 1, 2) first: psi_01 + psi_12 < 60 deg at the volumes the
+    // criteria read (the restored ones)
+    const double psi_sum = table_law()->filling_angle(L->bridge_volume()[0], 0, 1) +
+                           table_law()->filling_angle(L->bridge_volume()[1], 0, 1);
+    ASSERT_LT(psi_sum, kPi / 3);
+    const double before = L->liquid_volume();
+    L->relax();
+    EXPECT_EQ(L->report().fired[funicular::kI1], 0u) << f;
+    EXPECT_EQ(L->report().fired[funicular::kI2], f < 1 ? 0u : 1u) << f;
+    EXPECT_EQ(L->report().fired[funicular::kI4], f < 1 ? 1u : 0u) << f;  // below r_i2 (above r_i4): i4
+    std::uint32_t filled = 0;
+    for (const auto& k : L->clusters()) filled += k.pores;
+    EXPECT_GE(filled, 1u) << f;
+    EXPECT_NEAR(L->liquid_volume(), before, 1e-14 * before);
+  }
+}

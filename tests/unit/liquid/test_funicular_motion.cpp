@@ -297,3 +297,47 @@ TEST(FunicularMotion, NewBridgeOnAWetThroatJoinsItsCluster) {
   L->relax();
   EXPECT_NEAR(L->liquid_volume(), total, 1e-14 * total);
 }
+
+// d3 where no bridge of the table spans the gap (issue 13): grain 2 of the trimer turned about
+// grain 0 (their contact kept) in one step until its gap to grain 1 lies just beyond or just
+// inside g* = rupture_gap(V_table), the largest gap any bridge of the table spans. Beyond it the
+// smallest stable bridge is infinite: the cluster holds that bridge at no volume and d3 ruptures
+// it (the chapter's Sec. 3.3: a cluster's bridges are the stable ones at its pressure, and none
+// spans the gap), conserving the liquid; no bridge volume or table lookup is non-finite.
+TEST(FunicularMotion, BridgeBeyondEveryStableSpanRupturesInItsCluster) {
+  const double g_star = table_law()->rupture_gap(table_law()->table_volume_limit(1), 1);
+  for (double f : {1 + 1e-3, 1 - 1e-3}) {
+    Packing p = trimer(30);
+    auto L = wet_trimer(p);
+    ASSERT_EQ(L->clusters().size(), 1u);
+    ASSERT_EQ(L->clusters()[0].bridges, 3u);
+    const double total = L->liquid_volume();
+    const auto fired = L->report().fired;
+    // grain 2 at angle 30 deg - Theta, with 4 sin(Theta / 2) = 2 + g: its gap to grain 1 is g
+    const double theta = 2 * std::asin((2 + f * g_star) / 4), a = 30 * kPi / 180 - theta;
+    std::vector<Vec3> d(p.x.size(), Vec3{});
+    const Vec3 to{2 * std::cos(a), 2 * std::sin(a), 0};
+    d[2] = to - p.x[2];
+    p.x[2] = to;
+    ASSERT_NEAR(p.gap(1, 2), f * g_star, 1e-12);
+    ASSERT_NEAR(p.gap(0, 2), 0, 1e-12);
+    ASSERT_NO_THROW({
+      if (!L->move_grains(p.x, d, Packing::box(), {false, false, false}, {}, 1e-6).holds())
+        L->adopt_network(p.network(), p.x, Packing::box());
+    }) << f;
+    // The cluster's bridges at its pressure, before any criterion: finite, and the table lookups
+    // of the source stage (each bridge's surface) succeed.
+    for (double v : L->bridge_volume()) EXPECT_TRUE(std::isfinite(v)) << f;
+    ASSERT_NO_THROW(L->condense(0.0)) << f;
+    ASSERT_NO_THROW(L->relax()) << f;
+    for (double v : L->bridge_volume()) EXPECT_TRUE(std::isfinite(v)) << f;
+    EXPECT_NEAR(L->liquid_volume(), total, 1e-14 * total) << f;
+    // Beyond g* d3 ruptures the bridge 1-2 (after d1 has drained the opened throat: the trimer
+    // decays); just inside, the bridge 1-2 stays, a free bridge that spans its gap.
+    const std::uint64_t d3 = L->report().fired[funicular::kD3] - fired[funicular::kD3];
+    EXPECT_EQ(L->bridge_alive()[2], f > 1 ? 0 : 1) << f;
+    EXPECT_EQ(d3, f > 1 ? 1u : 0u) << f;
+    EXPECT_EQ(L->bridge_alive()[0], 1) << f;
+    EXPECT_EQ(L->bridge_alive()[1], 1) << f;
+  }
+}
