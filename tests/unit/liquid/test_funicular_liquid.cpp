@@ -382,3 +382,81 @@ TEST(FunicularCriteria, PoreFillsWhereTheMeniscusMeetsABridgeToTheFourthGrain) {
     EXPECT_NEAR(L->liquid_volume(), before, 1e-14 * before);
   }
 }
+
+// i2 where it fires before i4: the fourth grain of the cell smaller (R0 = 0.5, touching the three
+// unit grains), so that its bridge to grain 1 (filling angle 28 deg in the law's reading) reaches
+// the meniscus below the radius where the meniscus touches the grain (r_i2 = 0.1830, r_i4 =
+// 0.1867, each by bisection of its criterion function on the geometry), with trimer bridges small
+// enough that i1 cannot take the dry face (0, 1, 2) (asserted). Just below r_i2 nothing fills the
+// pore; just above i2 does.
+TEST(FunicularCriteria, PoreFillsByMelroseBeforeTheMeniscusReachesASmallFourthGrain) {
+  const double s = 2 / std::sqrt(8.0), R0 = 0.5;
+  const Vec3 p1{s, -s, -s}, p2{-s, s, -s}, p3{-s, -s, s}, C = (1.0 / 3.0) * (p1 + p2 + p3);
+  const Vec3 up = (-1 / norm(C)) * C;
+  const Vec3 p0 = C + std::sqrt((1 + R0) * (1 + R0) - 4.0 / 3.0) * up;
+  const Packing p{{p0, p1, p2, p3, {-2.5, -2.5, -2.5}}, {R0, 1, 1, 1, 0.1}};
+  ASSERT_NEAR(p.gap(0, 1), 0, 1e-12);
+  const pores::PoreNetwork net0 = p.network();
+  std::int64_t cell = -1, face = -1;
+  for (std::size_t q = 0; q < net0.cells(); ++q) {
+    bool inner = true;
+    for (int k = 0; k < 4; ++k) inner = inner && net0.vertex_grain[net0.cell_vertex[q][k]] < 4;
+    if (inner) cell = std::int64_t(q);
+  }
+  ASSERT_GE(cell, 0);
+  for (int k = 0; k < 4; ++k)
+    if (net0.vertex_grain[net0.cell_vertex[cell][k]] == 0) face = net0.cell_face[cell][k];
+  ASSERT_GE(face, 0);
+  pores::Throat t;
+  t.p[0] = p1, t.p[1] = p2, t.p[2] = p3, t.R[0] = t.R[1] = t.R[2] = 1;
+  t.normal_into_gas = p0 - C;
+  const double rb = p.site(0, 1).radius;
+  const double vb = liquid::young_laplace_bridge_at_filling_angle(28 * kPi / 180, 0, kTheta).volume * rb * rb * rb;
+  const double beta = 2 * table_law()->filling_angle(vb, 0, rb);  // what the model reads
+  auto bisect = [&](auto&& fires) {
+    double lo = pores::entry_radius(t, kTheta) * (1 + 1e-9), hi = 1;
+    EXPECT_FALSE(fires(lo));
+    EXPECT_TRUE(fires(hi));
+    for (int it = 0; it < 200 && hi - lo > 1e-13 * hi; ++it) (fires(0.5 * (lo + hi)) ? hi : lo) = 0.5 * (lo + hi);
+    return hi;
+  };
+  const double r_i2 = bisect([&](double r) {
+    const pores::Meniscus m = pores::place_meniscus(t, r, kTheta);
+    return m.exists && pores::imbibition_i2_melrose(t, m, 0, p0, beta).fires;
+  });
+  const double r_i4 = bisect([&](double r) {
+    const pores::Meniscus m = pores::place_meniscus(t, r, kTheta);
+    return m.exists && pores::imbibition_i4_grain_touch(m, p0, R0, kTheta).fires;
+  });
+  ASSERT_LT(r_i2, r_i4 * (1 - 1e-3));  // measured 0.18300 against 0.18671
+  // (r_i2 lies close to the entry radius 0.1552, where the meniscus is thinner than 0.15 R: d1 would
+  // drain the throat below r_i2 and the liquid re-form; a smaller lambda keeps the trimer.)
+  funicular::Parameters par = parameters();
+  par.drainage_lambda = 0.01;
+  for (double f : {1 - 1e-6, 1 + 1e-6}) {
+    auto L = p.liquid(par);
+    const double v = 0.005;  // the trimer's bridges: small, so that i1 leaves the face (0, 1, 2) dry
+    L->add_bridge(p.site(0, 1), vb);
+    for (auto [i, j] : {std::pair{1u, 2u}, {1u, 3u}, {2u, 3u}}) L->add_bridge(p.site(i, j), v);
+    L->relax();
+    ASSERT_EQ(L->clusters().size(), 0u);
+    const pores::PoreNetwork& net = L->network();
+    std::vector<std::int32_t> faces(net.faces(), -1), cells(net.cells(), -1);
+    faces[face] = 0;
+    L->restore(L->bridge_volume(), L->bridge_alive(), faces, cells, L->cell_gas(), {net.pore_volume[cell] + 0.1},
+               {f * r_i2}, 0, "test");
+    ASSERT_EQ(L->clusters().size(), 1u);
+    const double angle012 = std::acos(dot(p0 - p1, p2 - p1) / (norm(p0 - p1) * norm(p2 - p1)));
+    ASSERT_LT(table_law()->filling_angle(L->bridge_volume()[0], 0, rb) + table_law()->filling_angle(L->bridge_volume()[1], 0, 1),
+              angle012);
+    const double before = L->liquid_volume();
+    L->relax();
+    EXPECT_EQ(L->report().fired[funicular::kI1], 0u) << f;
+    EXPECT_EQ(L->report().fired[funicular::kI2], f < 1 ? 0u : 1u) << f;
+    EXPECT_EQ(L->report().fired[funicular::kI4], 0u) << f;
+    std::uint32_t filled = 0;
+    for (const auto& k : L->clusters()) filled += k.pores;
+    EXPECT_EQ(filled, f < 1 ? 0u : 1u) << f;
+    EXPECT_NEAR(L->liquid_volume(), before, 1e-14 * before);
+  }
+}
