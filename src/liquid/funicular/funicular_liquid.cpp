@@ -263,7 +263,7 @@ void FunicularLiquid::bridge_volume_bounds(std::uint32_t b, double pressure, dou
   // the bracket, which only shrinks). The factors 1 -+ 1e-15 cover exp's rounding.
   const double lo0 = stable_volume_[b], hi0 = law_->table_volume_limit(sites_[b].radius);
   if (!(lo0 < hi0) || pressure < stable_pressure_[b] || pressure == stable_pressure_[b]) {
-    lo = hi = lo0;  // nullopt (Eq. 7 takes the stable volume) or lo0
+    lo = hi = held_without_stable(lo0);  // nullopt (Eq. 7 takes the stable volume, 0 where none) or lo0
     return;
   }
   if (!(pressure == pressure)) {
