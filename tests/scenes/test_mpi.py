@@ -177,3 +177,18 @@ def test_deposition_of_5000_agrees_on_1_2_3_ranks(wetcd_exe, repo_root, tmp_path
         assert t == t1, (ranks, t, t1)
         assert abs(k - k1) < 0.02 * k1, (ranks, k, k1)
         assert abs(z - z1) < 0.01 * z1, (ranks, z, z1)
+
+
+@pytest.mark.parametrize("ranks", [2, 3])
+def test_a_packing_rank_0_cannot_generate_is_refused_on_every_rank(wetcd_exe, tmp_path, ranks):
+    """Rank 0 generates a packing alone and sends it (the others sleep meanwhile): where it cannot
+    place the grains, every rank stops with exit 1 and the message is printed once, not a hang
+    of the ranks waiting for the packing."""
+    path = tmp_path / "crowded.yaml"
+    path.write_text("name: crowded\ndomain: {min: [0, 0, 0], max: [4, 4, 4]}\n"
+                    "particles: {density: 1, generate: {count: 2000, radius: 0.5, seed: 1}}\n"
+                    "time: {dt: 0.01, steps: 2}\n")
+    proc = mpirun(ranks, [wetcd_exe, "run", path, "--output", tmp_path / "out"])
+    assert proc.returncode == 1, (proc.stdout[-1000:], proc.stderr[-2000:])
+    assert proc.stderr.count("random sequential addition placed only") == 1, proc.stderr
+    assert "key 'particles.generate'" in proc.stderr
