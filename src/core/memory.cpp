@@ -32,15 +32,19 @@ std::optional<double> available_memory_bytes() {
   return std::nullopt;
 }
 
-std::string memory_problem(double grains) {
+std::string memory_problem(double grains, double model_bytes_per_grain, const std::string& model) {
   const std::optional<double> available = available_memory_bytes();
-  const double needed = grains * kBytesPerGrain;  // in double: no count can overflow it
+  const double needed = grains * (kBytesPerGrain + model_bytes_per_grain);  // in double: no count can overflow it
   if (!available || needed <= *available) return "";
   char count[32];
   std::snprintf(count, sizeof count, "%.6g", grains);
-  return std::string(count) + " grains need at least " + gib(needed) + " of memory on one rank (" +
-         std::to_string(int(kBytesPerGrain)) + " bytes per grain; every rank holds all grains while the scene is " +
-         "set up), but only " + gib(*available) + " are available (MemAvailable, /proc/meminfo)";
+  const std::string per_grain = std::to_string(int(kBytesPerGrain)) + " bytes per grain" +
+                                (model_bytes_per_grain > 0 ? " and " + std::to_string(int(model_bytes_per_grain)) +
+                                                                 " more with liquid.model " + model
+                                                           : std::string());
+  return std::string(count) + " grains need at least " + gib(needed) + " of memory on one rank (" + per_grain +
+         "; every rank holds all grains while the scene is set up), but only " + gib(*available) +
+         " are available (MemAvailable, /proc/meminfo)";
 }
 
 }  // namespace wetcd

@@ -26,10 +26,16 @@ const std::vector<LiquidModelEntry>& liquid_models() {
       {"pendular", "Pendular", "liquid films and capillary bridges (chapter Sec. 3.2, 4.1)", pendular_parameters,
        read_pendular_keys, pendular_reference, make_pendular_model},
       {"pressure", "Pressure", "pressure-driven imbibition of the pore network from a reservoir (chapter Sec. 3.4, "
-       "4.3; docs/PORES.md)", pressure_parameters, read_pressure_keys, pressure_reference, make_pressure_model},
+       "4.3; docs/PORES.md)", pressure_parameters, read_pressure_keys, pressure_reference, make_pressure_model,
+       // 57 MB at 1750 grains, 127 MB at 17 500 (input/imbibition_front.yaml grown to 0.57, one
+       // step): 4.4 kB a grain, 3.3 kB beyond the dry state's (docs/VALIDATION.md)
+       3000},
       {"funicular", "Funicular", "liquid bridges and clusters on the pore network of fixed or moving grains: trimers, menisci, "
        "filled pores, criteria i1-i4 and d1-d3, film flux, condensation and injection (chapter Sec. 3.3, 4.2; "
-       "docs/FUNICULAR.md)", funicular_parameters, read_funicular_keys, funicular_reference, make_funicular_model},
+       "docs/FUNICULAR.md)", funicular_parameters, read_funicular_keys, funicular_reference, make_funicular_model,
+       // 72 MB at 2000 grains, 312 MB at 20 000 (input/morphology.yaml at Wc = 0.001): 13.3 kB a
+       // grain, the pore network's share replicated on every rank (docs/PERFORMANCE.md)
+       13000},
   };
   return models;
 }

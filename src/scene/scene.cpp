@@ -351,8 +351,9 @@ std::string physics_fingerprint(const YAML::Node& resolved) {
 }
 
 // A scene of `grains` grains must fit into the memory this machine has left (core/memory.hpp).
-void check_memory(const Context& ctx, const std::string& key, double grains) {
-  const std::string problem = memory_problem(grains);
+void check_memory(const Context& ctx, const std::string& key, double grains, double model_bytes = 0,
+                  const std::string& model = "") {
+  const std::string problem = memory_problem(grains, model_bytes, model);
   if (!problem.empty()) ctx.fail(key, problem);
 }
 
@@ -698,6 +699,15 @@ Scene build(const Context& ctx, YAML::Node root, const std::string& scene_dir) {
     if (!m.read) continue;
     keys.active = m.name == s.liquid_model;
     m.read(keys, L);
+  }
+  // With the liquid model known: the grains' memory with the model's share (the dry share alone
+  // was checked where the grains were read, before anything was allocated for them).
+  if (const double model_bytes = find_liquid_model(s.liquid_model)->bytes_per_grain; model_bytes > 0) {
+    const char* key = s.source == Scene::Source::Generate ? "particles.generate.count"
+                      : s.source == Scene::Source::File   ? "particles.file"
+                                                          : "particles.list";
+    const double grains = s.source == Scene::Source::Generate ? double(s.generate.count) : double(s.rows.size());
+    check_memory(ctx, key, grains, model_bytes, s.liquid_model);
   }
 
   if (root["protocol"]) s.protocol = read_protocol(ctx, root["protocol"], s);

@@ -233,3 +233,26 @@ def test_progress_on_a_terminal_is_updated_in_place(columns, tmp_path, wetcd_exe
         assert all(len(r.rstrip("\n")) == columns - 1 for r in rows), progress
     else:  # no width known (a new pty has 0 columns): the whole line
         assert all(" contacts=" in r for r in rows), progress
+
+
+def mem_available_bytes():
+    for line in Path("/proc/meminfo").read_text().splitlines():
+        if line.startswith("MemAvailable:"):
+            return int(line.split()[1]) * 1024
+    pytest.skip("no MemAvailable in /proc/meminfo")
+
+
+def test_memory_estimate_counts_the_liquid_model(tmp_path, run_wetcd, repo_root):
+    """The funicular model adds 13 000 bytes a grain to the dry 1000 (measured, docs/PERFORMANCE.md):
+    a packing of MemAvailable / 5000 grains fits dry (a fifth of the memory) and is refused with the
+    funicular model (2.8 times the memory), with the model's share in the message; the dry scene's
+    check passes it (`wetcd check` exits 0)."""
+    count = mem_available_bytes() // 5000
+    scene = repo_root / "input" / "morphology.yaml"
+    rc, _, err = run_wetcd(["check", scene, "--set", f"particles.generate.count={count}"])
+    assert rc == 1, err
+    assert "'particles.generate.count'" in err and "13000 more with liquid.model funicular" in err, err
+    rc, _, err = run_wetcd(["check", scene, "--set", f"particles.generate.count={count}", "--set", "liquid.model=none",
+                            "--set", "liquid.source=null", "--set", "liquid.content=null", "--set", "liquid.bridge_gap=null",
+                            "--set", "liquid.bridge_force=null", "--set", "liquid.contact_angle=null"])
+    assert rc == 0, err

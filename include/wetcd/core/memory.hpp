@@ -20,6 +20,7 @@ constexpr double kBytesPerGrain = 1000;
 
 // Empty when `grains` grains fit into the available memory (or it is unknown), else a message
 // with the estimate and the memory available (without the key: the caller names it).
-std::string memory_problem(double grains);
+// `model_bytes_per_grain`: what the liquid model `model` adds per grain (model_registry.hpp).
+std::string memory_problem(double grains, double model_bytes_per_grain = 0, const std::string& model = "");
 
 }  // namespace wetcd

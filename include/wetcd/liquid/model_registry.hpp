@@ -37,6 +37,9 @@ struct LiquidModelEntry {
   std::string (*reference)() = nullptr;
   // Builds the model for a run; throws InputError naming the file and key.
   std::function<std::unique_ptr<LiquidModel>(const LiquidModelSetUp&)> make;
+  // Peak resident bytes per grain the model adds to the dry state's (core/memory.hpp), measured;
+  // 0 where not measured (the scene is then checked against the dry bound alone).
+  double bytes_per_grain = 0;
 };
 
 const std::vector<LiquidModelEntry>& liquid_models();
