@@ -1187,9 +1187,12 @@ void FunicularLiquid::film_flux(double dt) {
   // the grain (R^4 / gamma turns the chapter's dimensionless rate into volume per time). Each
   // pair's exchange is capped at half of what would equalise the two pressures alone, divided
   // by the larger number of partners, so the explicit step cannot overshoot.
-  std::vector<std::pair<std::int64_t, std::int64_t>> pairs;
-  std::vector<double> pair_rate;
-  std::vector<std::int64_t> bodies;
+  // Scratch arrays kept between steps (FilmFluxScratch): no allocation once they have grown.
+  FilmFluxScratch& w = film_scratch_;
+  auto& pairs = w.pairs;
+  auto& pair_rate = w.pair_rate;
+  auto& bodies = w.bodies;
+  pairs.clear(), pair_rate.clear();
   for (std::uint32_t g = 0; g < slot_radius_.size(); ++g) {
     grain_bodies(g, bodies);
     const double R = slot_radius_[g];
@@ -1201,23 +1204,28 @@ void FunicularLiquid::film_flux(double dt) {
   }
   if (pairs.empty()) return;
   // Merge repeated pairs (bodies sharing several grains).
-  std::vector<std::size_t> order(pairs.size());
+  auto& order = w.order;
+  order.resize(pairs.size());
   for (std::size_t q = 0; q < order.size(); ++q) order[q] = q;
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return pairs[a] < pairs[b]; });
-  std::vector<std::pair<std::int64_t, std::int64_t>> up;
-  std::vector<double> rate;
+  auto& up = w.up;
+  auto& rate = w.rate;
+  up.clear(), rate.clear();
   for (std::size_t q : order) {
     if (!up.empty() && up.back() == pairs[q]) rate.back() += pair_rate[q];
     else up.push_back(pairs[q]), rate.push_back(pair_rate[q]);
   }
   // Pressures, compliances dV/dP, partner counts.
-  std::vector<std::int64_t> keys;
+  auto& keys = w.keys;
+  keys.clear();
   for (const auto& pr : up) keys.push_back(pr.first), keys.push_back(pr.second);
   std::sort(keys.begin(), keys.end());
   keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
   auto index = [&](std::int64_t key) { return std::size_t(std::lower_bound(keys.begin(), keys.end(), key) - keys.begin()); };
-  std::vector<double> P(keys.size()), C(keys.size()), dV(keys.size(), 0.0);
-  std::vector<std::uint32_t> deg(keys.size(), 0);
+  auto &P = w.P, &C = w.C, &dV = w.dV;
+  P.assign(keys.size(), 0.0), C.assign(keys.size(), 0.0), dV.assign(keys.size(), 0.0);
+  auto& deg = w.deg;
+  deg.assign(keys.size(), 0);
   for (std::size_t q = 0; q < keys.size(); ++q) {
     const std::int64_t key = keys[q];
     P[q] = body_pressure(key);
@@ -1241,7 +1249,8 @@ void FunicularLiquid::film_flux(double dt) {
   }
   for (const auto& pr : up) ++deg[index(pr.first)], ++deg[index(pr.second)];
   bool limited = false;
-  std::vector<double> flow(up.size(), 0.0), outflow(keys.size(), 0.0);
+  auto &flow = w.flow, &outflow = w.outflow;
+  flow.assign(up.size(), 0.0), outflow.assign(keys.size(), 0.0);
   for (std::size_t q = 0; q < up.size(); ++q) {
     const std::size_t i = index(up[q].first), j = index(up[q].second);
     if (!(C[i] > 0) || !(C[j] > 0)) continue;
@@ -1285,7 +1294,8 @@ void FunicularLiquid::film_flux(double dt) {
   }
   // No body gives more than half of its liquid in one step (a flat P(V) makes its compliance,
   // and so the cap above, large): its outgoing exchanges are scaled down together.
-  std::vector<double> scale(keys.size(), 1.0);
+  auto& scale = w.scale;
+  scale.assign(keys.size(), 1.0);
   for (std::size_t q = 0; q < keys.size(); ++q)
     if (outflow[q] > 0.5 * body_volume(keys[q])) scale[q] = 0.5 * body_volume(keys[q]) / outflow[q], limited = true;
   for (std::size_t q = 0; q < up.size(); ++q) {

@@ -304,6 +304,14 @@ class FunicularLiquid {
   // smallest volume and lowest pressure of a bridge in a cluster.
   std::vector<double> stable_volume_, stable_pressure_;
   bool sites_ready_ = false;
+  // film_flux's working arrays, kept so that a step allocates nothing once they have grown.
+  struct FilmFluxScratch {
+    std::vector<std::pair<std::int64_t, std::int64_t>> pairs, up;
+    std::vector<double> pair_rate, rate, P, C, dV, flow, outflow, scale;
+    std::vector<std::int64_t> bodies, keys;
+    std::vector<std::size_t> order;
+    std::vector<std::uint32_t> deg;
+  } film_scratch_;
   // Exact memos of pure functions (docs/PERFORMANCE.md, "The funicular model"): Eq. 6-7 is
   // evaluated again and again over the same menisci and bridges (the i1 candidates next to a
   // large cluster, the first bracket ends of each solve), so each meniscus side and each bridge
