@@ -591,12 +591,12 @@ def plot_morphology(runs: Sequence[MorphologyRun], png: PathLike) -> Path:
             else:
                 ax.plot([], [], " ", label=f"{label}: none at the start")
         ax.axhline(1.0, color="0.6", lw=0.8)
-        ax.set_xlabel("axial strain eps_A (%)")
-        ax.set_ylabel("N / N0, N0 at the start of compression (-)")
-        ax.set_title(f"{run.name}: morphologies during compression\n"
-                     f"Wc = {100 * run.wc:g} %, sigma3 = {run.sigma3:g} (force/length^2)", fontsize="medium")
+        ax.set_xlabel("axial strain eps_A [%]")
+        ax.set_ylabel("N / N0, N0 at the start of compression [-]")
+        ax.set_title(f"Wc = {100 * run.wc:g} %, sigma3 = {run.sigma3:g} [force/length²]", fontsize="medium")
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize="x-small")
+    title_scenes(fig, [r.directory for r in runs], "liquid morphologies during compression (Fig. 20)")
     return _save(fig, png)
 
 
