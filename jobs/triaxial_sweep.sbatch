@@ -16,16 +16,21 @@
 #
 # Every wall holds the hydrostatic stress sigma3 while the sample is prepared; the scene's
 # compression phase then turns bottom into a fixed wall and top into a strain-rate wall and keeps
-# the lateral walls' (x0, x1, y0, y1) stress. Wet tasks set liquid.model=pendular and
-# liquid.content (a fraction). The pendular model holds only up to Wc = 2.4 % (above it bridges
-# merge into clusters): those tasks print that they need the funicular model on moving grains,
-# which is not yet available (issue 13), and are skipped with exit code 0, so that the array's
-# other tasks are not marked failed.
+# the lateral walls' (x0, x1, y0, y1) stress. Wet tasks up to the pendular model's limit
+# (Wc <= 2.4 %, above it bridges merge into clusters) set liquid.model=pendular and liquid.content
+# (a fraction): the liquid is on the grains from the start. Wetter tasks use the funicular model
+# (docs/FUNICULAR.md) as input/triaxial_funicular.yaml does: bridges at Wc = 0.2 % from the start
+# (liquid.content=0.002, between grains closer than liquid.bridge_gap=0.05), then, in the phase
+# 'friction' (mu = 0.3 under the six stress walls), condensation up to the task's Wc
+# (liquid.source.until_content) at 0.06 % of the void per step (the rate of the 500-grain run: the
+# liquid volume per time is that share of the void estimated at solid fraction 0.6), the phase
+# lengthened to the steps this takes plus 50, then the compression as for every task.
 #
 # A task whose directory already holds checkpoints restarts from the newest one (by step
 # number), so a requeued or resubmitted task continues its run.
 #
 # Environment: WETCD (default build/wetcd of this source tree), OUT (default out/triaxial_sweep),
+# GRAIN_VOLUME (the grains' volume, default 21617, that of input/triaxial.yaml's 5000 grains),
 # SCENE (default input/triaxial.yaml of this source tree), RANKS (MPI ranks, default
 # SLURM_NTASKS or 1; with RANKS > 1 the run goes through `$MPIRUN -n $RANKS`, MPIRUN default
 # mpirun), TASK (one task, without Slurm).
@@ -48,11 +53,15 @@ mpirun=${MPIRUN:-mpirun}
 SIGMAS=(20 40 60)
 WCS=(0 1 3 6 10 15 20 30 40)   # in %
 PENDULAR_MAX=2.4               # %: the largest content the pendular model holds
+GRAIN_VOLUME=${GRAIN_VOLUME:-21617}  # the grains' volume of the scene (funicular tasks' rate)
+WC_PER_STEP=0.0006             # funicular tasks: condensation per step, a share of the void
+DT=0.05                        # the scene's time.dt
 ntasks=$(( ${#SIGMAS[@]} * ${#WCS[@]} ))
 
 # The newest checkpoint of a directory, by step number (the part of the name between
 # "checkpoint_" and ".h5"); empty if none.
 newest_checkpoint() {
+  [ -d "$1" ] || return 0   # a task's first run: nothing to continue (and find would fail)
   find "$1" -maxdepth 1 -name 'checkpoint_*.h5' 2>/dev/null |
     sed -n 's|^\(.*/checkpoint_\([0-9][0-9]*\)\.h5\)$|\2 \1|p' | sort -n | tail -n 1 | cut -d' ' -f2-
 }
@@ -70,14 +79,19 @@ run_task() {
   for w in x0 x1 y0 y1 bottom top; do
     args+=(--set "walls.$w.stress=$sigma")
   done
-  if awk -v w="$wc" 'BEGIN { exit !(w > 0) }'; then
-    if awk -v w="$wc" -v m="$PENDULAR_MAX" 'BEGIN { exit !(w > m) }'; then
-      echo "triaxial_sweep: task $k (sigma3 = $sigma, Wc = $wc %): skipped: Wc = $wc % is above the" \
-           "pendular model's limit of $PENDULAR_MAX %; this content needs the funicular model on moving" \
-           "grains, which is not yet available (issue 13)"
-      return 0
-    fi
-    args+=(--set liquid.model=pendular --set "liquid.content=$(awk -v w="$wc" 'BEGIN { printf "%.12g", w / 100 }')")
+  local content
+  content=$(awk -v w="$wc" 'BEGIN { printf "%.12g", w / 100 }')
+  if awk -v w="$wc" -v m="$PENDULAR_MAX" 'BEGIN { exit !(w > m) }'; then
+    # The condensation's rate and the phase's length (above); the void at solid fraction 0.6 of
+    # the grains' volume (their mass at density 1, 21617 for the 5000 grains of input/triaxial.yaml).
+    local rate steps
+    rate=$(awk -v v="$GRAIN_VOLUME" -v s="$WC_PER_STEP" -v dt="$DT" 'BEGIN { printf "%.12g", v / 0.6 * 0.4 * s / dt }')
+    steps=$(awk -v w="$content" -v s="$WC_PER_STEP" 'BEGIN { n = (w - 0.002) / s; printf "%d", (n == int(n) ? n : int(n) + 1) + 50 }')
+    args+=(--set liquid.model=funicular --set liquid.content=0.002 --set liquid.bridge_gap=0.05
+           --set "protocol.friction.set={contact.friction: 0.3, liquid.source.kind: condensation, liquid.source.rate: $rate, liquid.source.until_content: $content}"
+           --set "protocol.friction.until={steps: $steps}")
+  elif awk -v w="$wc" 'BEGIN { exit !(w > 0) }'; then
+    args+=(--set liquid.model=pendular --set "liquid.content=$content")
   fi
   local restart
   restart=$(newest_checkpoint "$dir")

@@ -152,6 +152,8 @@ std::uint64_t FunicularMotion::form_bridges(funicular::FunicularLiquid& liquid, 
     if (liquid.bridged(lo, hi) || !(film[lo] + film[hi] > 0)) continue;  // (most contacts)
     if (pendular::contact_forms_bridge(s, domain, k)) touching.push_back(std::uint64_t(lo) << 32 | hi);
   }
+  // Most steps no rank has a candidate: one small reduction, no gather and no allocation.
+  if (!comm.any(!touching.empty())) return 0;
   // A contact between grains of two ranks may be held by both.
   std::vector<std::uint64_t> all = comm.all_gather_records(touching);
   std::sort(all.begin(), all.end());
