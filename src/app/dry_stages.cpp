@@ -259,8 +259,15 @@ void ContactSolve::run(SimulationState& s) {
     for (std::size_t k = 0; k < s.walls.size(); ++k) s.walls[k].mass = true_wall_mass[k];
     std::vector<double> forces;
     for (const Wall& w : s.walls) forces.insert(forces.end(), {w.force.x, w.force.y, w.force.z});
+    // (after the forces: an element-wise sum, so the forces' sums are those without them)
+    for (const Wall& w : s.walls) forces.insert(forces.end(), {w.torque, w.normal_load});
     comm.sum(forces);
-    for (std::size_t k = 0; k < s.walls.size(); ++k) s.walls[k].force = {forces[3 * k], forces[3 * k + 1], forces[3 * k + 2]};
+    const std::size_t nw = s.walls.size();
+    for (std::size_t k = 0; k < nw; ++k) {
+      s.walls[k].force = {forces[3 * k], forces[3 * k + 1], forces[3 * k + 2]};
+      s.walls[k].torque = forces[3 * nw + 2 * k];
+      s.walls[k].normal_load = forces[3 * nw + 2 * k + 1];
+    }
   }
   s.last_solve = report;
   s.contact_updates += report.contact_updates;

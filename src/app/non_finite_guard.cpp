@@ -66,7 +66,9 @@ std::string NonFiniteGuard::find(const SimulationState& s) const {
                       {"contact impulse (z)", &c.rz}, {"cohesive impulse", &c.cohesion}},
                      [&](std::size_t k) { return pair(c.i[k], c.j[k]); });
   if (found.empty())
-    found = first_in({{"wall contact gap", &w.gap}, {"wall contact impulse (x)", &w.rx},
+    found = first_in({{"wall contact gap", &w.gap}, {"wall contact normal (x)", &w.nx},
+                      {"wall contact normal (y)", &w.ny}, {"wall contact normal (z)", &w.nz},
+                      {"wall contact impulse (x)", &w.rx},
                       {"wall contact impulse (y)", &w.ry}, {"wall contact impulse (z)", &w.rz}},
                      [&](std::size_t k) { return grain(w.particle[k]) + " on wall '" + s.walls[w.wall[k]].name + "'"; });
   if (found.empty())

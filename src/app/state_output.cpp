@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "wetcd/contact/wall_shapes.hpp"
+
 namespace wetcd {
 
 io::StateRecord record_state(const SimulationState& s, const scene::Scene& scene, const parallel::Context& ctx,
@@ -128,7 +130,7 @@ Vec3 stress_diagonal(const SimulationState& s, const parallel::Communicator& com
   }
   const WallContactSet& w = s.wall_contacts;
   for (std::size_t k = 0; k < w.size(); ++k) {
-    const Vec3 n = s.walls[w.wall[k]].normal;
+    const Vec3 n{w.nx[k], w.ny[k], w.nz[k]};
     const double l = p.radius[w.particle[k]];  // contact point to centre
     sum[0] += w.rx[k] * n.x * l;
     sum[1] += w.ry[k] * n.y * l;
@@ -148,6 +150,7 @@ std::vector<std::string> dry_series_columns(const std::vector<Wall>& walls) {
   for (const Wall& w : walls) {
     c.push_back("wall." + w.name + ".position");
     c.push_back("wall." + w.name + ".force");
+    if (w.has_axis) c.push_back("wall." + w.name + ".torque");
   }
   for (const char* s : {"stress_xx", "stress_yy", "stress_zz"}) c.push_back(s);
   return c;
@@ -162,9 +165,11 @@ void append_dry_series(const SimulationState& s, const parallel::Context& ctx, d
                      rotational_energy(s, comm), comm.max(s.max_overlap),
                      ctx.decomposition.imbalance(s.particles, s.contacts), double(comm.sum(ctx.ghosts.migrated())),
                      double(s.neighbour_rebuilds), wall_seconds, s.step_displacement, double(s.displacement_exceeded)});
+  const std::vector<WallShapeEntry>& shapes = wall_shapes();
   for (const Wall& w : s.walls) {
-    v.push_back(w.normal_position());
-    v.push_back(0.0 - dot(w.force, w.normal));  // (0 - x: no negative zero) compressive load on the wall
+    v.push_back(shapes[w.shape].series_position(w));
+    v.push_back(shapes[w.shape].series_load(w));
+    if (w.has_axis) v.push_back(w.torque);
   }
   const Vec3 sigma = stress_diagonal(s, comm);
   v.push_back(sigma.x);

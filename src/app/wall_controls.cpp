@@ -1,5 +1,7 @@
 #include "wetcd/app/wall_controls.hpp"
 
+#include "wetcd/contact/wall_shapes.hpp"
+
 namespace wetcd {
 
 namespace {
@@ -52,6 +54,8 @@ Wall make_wall(const scene::WallSpec& ws, const scene::Scene& s) {
   w.velocity = ws.velocity;
   w.friction = ws.friction;
   w.initial_point = ws.point;
+  w.shape = find_wall_shape(ws.shape);  // (the scene checked the name)
+  wall_shapes()[w.shape].configure(ws, w);
   const WallControlEntry& control = wall_control_for(ws);
   control.configure(ws, s, w);
   w.advance = control.advance;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numeric>
 
+#include "wetcd/contact/wall_shapes.hpp"
 #include "wetcd/core/errors.hpp"
 
 namespace wetcd {
@@ -232,31 +233,38 @@ void ContactDetection::detect_among(const Particles& p, const std::vector<Wall>&
 }
 
 void ContactDetection::detect_walls(const Particles& p, const std::vector<Wall>& walls, double margin,
-                                    const WallContactSet& previous_walls, WallContactSet& out_walls) const {
-  out_walls.clear();
+                                    const WallContactSet& previous_walls, WallContactSet& out_walls) {
+  // One call per wall (its shape's, contact/wall_shapes.hpp) appends that wall's contacts in
+  // grain order; a counting sort by grain, stable (walls ascending within a grain), then gives
+  // the (grain, wall) order in which the sets are kept and warm-started.
+  WallContactSet& found = wall_found_;
+  found.clear();
+  const std::vector<WallShapeEntry>& shapes = wall_shapes();
+  for (std::uint32_t w = 0; w < walls.size(); ++w) shapes[walls[w].shape].detect(walls[w], w, p, margin, found);
+  wall_start_.assign(p.owned + 1, 0);
+  for (std::size_t k = 0; k < found.size(); ++k) ++wall_start_[found.particle[k] + 1];
+  for (std::size_t i = 0; i < p.owned; ++i) wall_start_[i + 1] += wall_start_[i];
+  out_walls.resize(found.size());
+  for (std::size_t k = 0; k < found.size(); ++k) {
+    const std::size_t m = wall_start_[found.particle[k]]++;
+    out_walls.wall[m] = found.wall[k], out_walls.particle[m] = found.particle[k];
+    out_walls.gap[m] = found.gap[k];
+    out_walls.nx[m] = found.nx[k], out_walls.ny[m] = found.ny[k], out_walls.nz[m] = found.nz[k];
+    out_walls.vx[m] = found.vx[k], out_walls.vy[m] = found.vy[k];
+    out_walls.lx[m] = found.lx[k], out_walls.ly[m] = found.ly[k];
+    out_walls.rx[m] = out_walls.ry[m] = out_walls.rz[m] = 0;
+  }
   std::size_t wprev = 0;
   const std::size_t nwprev = previous_walls.size();
-  for (std::size_t i = 0; i < p.owned; ++i) {
-    for (std::uint32_t w = 0; w < walls.size(); ++w) {
-      const Wall& wall = walls[w];
-      if (p.inv_mass[i] == 0 && wall.inv_mass() == 0) continue;
-      const double gap = (p.x[i] - wall.point.x) * wall.normal.x + (p.y[i] - wall.point.y) * wall.normal.y +
-                         (p.z[i] - wall.point.z) * wall.normal.z - p.radius[i];
-      if (gap >= margin) continue;
-      const std::size_t m = out_walls.size();
-      out_walls.resize(m + 1);
-      out_walls.wall[m] = w;
-      out_walls.particle[m] = std::uint32_t(i);
-      out_walls.gap[m] = gap;
-      out_walls.rx[m] = out_walls.ry[m] = out_walls.rz[m] = 0;
-      while (wprev < nwprev && (previous_walls.particle[wprev] < i ||
-                                (previous_walls.particle[wprev] == i && previous_walls.wall[wprev] < w)))
-        ++wprev;
-      if (wprev < nwprev && previous_walls.particle[wprev] == i && previous_walls.wall[wprev] == w) {
-        out_walls.rx[m] = previous_walls.rx[wprev];
-        out_walls.ry[m] = previous_walls.ry[wprev];
-        out_walls.rz[m] = previous_walls.rz[wprev];
-      }
+  for (std::size_t m = 0; m < out_walls.size(); ++m) {
+    const std::uint32_t i = out_walls.particle[m], w = out_walls.wall[m];
+    while (wprev < nwprev && (previous_walls.particle[wprev] < i ||
+                              (previous_walls.particle[wprev] == i && previous_walls.wall[wprev] < w)))
+      ++wprev;
+    if (wprev < nwprev && previous_walls.particle[wprev] == i && previous_walls.wall[wprev] == w) {
+      out_walls.rx[m] = previous_walls.rx[wprev];
+      out_walls.ry[m] = previous_walls.ry[wprev];
+      out_walls.rz[m] = previous_walls.rz[wprev];
     }
   }
 }
@@ -331,12 +339,10 @@ double ContactDetection::max_overlap(const Particles& p, const std::vector<Wall>
     const double gap = std::sqrt(dx * dx + dy * dy + dz * dz) - p.radius[i] - p.radius[j];
     worst = std::max(worst, -gap);
   }
-  for (std::size_t k = 0; k < w.size(); ++k) {
-    const Wall& wall = walls[w.wall[k]];
-    const std::uint32_t i = w.particle[k];
-    const double gap = dot(p.position(i) - wall.point, wall.normal) - p.radius[i];
-    worst = std::max(worst, -gap);
-  }
+  // one call per wall (its shape's); a maximum does not depend on the order
+  const std::vector<WallShapeEntry>& shapes = wall_shapes();
+  for (std::uint32_t k = 0; k < walls.size(); ++k)
+    if (w.size() > 0) worst = std::max(worst, shapes[walls[k].shape].max_overlap(walls[k], k, p, w));
   return worst;
 }
 

@@ -64,16 +64,17 @@ inline void pair_velocity(const Particles& p, std::uint32_t i, std::uint32_t j, 
 }
 
 // The same for grain j on a wall (body i) whose normal velocity is wall_vn: the wall moves with
-// its prescribed tangential velocity plus that (possibly free) normal part.
+// its prescribed tangential velocity plus that (possibly free) normal part, plus vr, its velocity
+// at the contact from its rotation (exact zeros for a wall that does not turn: x - 0 is x).
 inline void wall_velocity(const Particles& p, const Wall& wall, double wall_vn, std::uint32_t j, const double n[3],
-                          double u[3]) {
+                          const double vr[2], double u[3]) {
   const double rj = p.radius[j];
   const double vn_extra = wall_vn - dot(wall.velocity, wall.normal);
   const double vw[3] = {wall.velocity.x + vn_extra * n[0], wall.velocity.y + vn_extra * n[1],
                         wall.velocity.z + vn_extra * n[2]};
   const double ax = rj * p.wx[j], ay = rj * p.wy[j], az = rj * p.wz[j];
-  u[0] = p.vx[j] - vw[0] - (ay * n[2] - az * n[1]);
-  u[1] = p.vy[j] - vw[1] - (az * n[0] - ax * n[2]);
+  u[0] = p.vx[j] - vw[0] - vr[0] - (ay * n[2] - az * n[1]);
+  u[1] = p.vy[j] - vw[1] - vr[1] - (az * n[0] - ax * n[2]);
   u[2] = p.vz[j] - vw[2] - (ax * n[1] - ay * n[0]);
 }
 
@@ -162,9 +163,10 @@ inline void relax_wall(Particles& p, const std::vector<Wall>& walls, WallContact
                        Sums& s, const SweepExtras& x = {}, std::size_t slot = 0) {
   const std::uint32_t w = c.wall[k], j = c.particle[k];
   const Wall& wall = walls[w];
-  const double n[3] = {wall.normal.x, wall.normal.y, wall.normal.z};
+  const double n[3] = {c.nx[k], c.ny[k], c.nz[k]};
+  const double vr[2] = {c.vx[k], c.vy[k]};
   double u[3];
-  wall_velocity(p, wall, wall_vn[w], j, n, u);
+  wall_velocity(p, wall, wall_vn[w], j, n, vr, u);
   const double r0[3] = {c.rx[k], c.ry[k], c.rz[k]};
   double r[3];
   solve_local(u, n, r0, c.gap[k] * inv_dt, c.inv_an[k], c.inv_at[k], wall_mu[w], 0.0, r);
@@ -199,8 +201,7 @@ void NlgsSolver::begin(Particles& p, const std::vector<Wall>& walls, const Conta
     push_grain(p, c.j[k], 1.0, n, dr);
   }
   for (std::size_t k = 0; k < w.size(); ++k) {
-    const Vec3 wn = walls[w.wall[k]].normal;
-    const double n[3] = {wn.x, wn.y, wn.z};
+    const double n[3] = {w.nx[k], w.ny[k], w.nz[k]};
     const double dr[3] = {w.rx[k], w.ry[k], w.rz[k]};
     push_grain(p, w.particle[k], 1.0, n, dr);
     wall_vn_[w.wall[k]] -= wall_inv_mass_[w.wall[k]] * (dr[0] * n[0] + dr[1] * n[1] + dr[2] * n[2]);
@@ -335,8 +336,7 @@ void NlgsSolver::conjugate_step(Particles& p, const std::vector<Wall>& walls, Co
     const double dr[3] = {beta * pk[0], beta * pk[1], beta * pk[2]};
     for (int a = 0; a < 3; ++a) pk[a] = dr[a] + dk[a];
     w.rx[k] += dr[0], w.ry[k] += dr[1], w.rz[k] += dr[2];
-    const Vec3 wn = walls[w.wall[k]].normal;
-    const double n[3] = {wn.x, wn.y, wn.z};
+    const double n[3] = {w.nx[k], w.ny[k], w.nz[k]};
     push_grain(p, w.particle[k], 1.0, n, dr);
     wall_vn_[w.wall[k]] -= wall_inv_mass_[w.wall[k]] * (dr[0] * n[0] + dr[1] * n[1] + dr[2] * n[2]);
   }
@@ -412,9 +412,10 @@ SweepSums NlgsSolver::apgd_sweep(Particles& p, const std::vector<Wall>& walls, C
   for (std::size_t k = 0; k < mw; ++k) {
     const std::uint32_t wi = w.wall[k];
     const Wall& wall = walls[wi];
-    const double n[3] = {wall.normal.x, wall.normal.y, wall.normal.z};
+    const double n[3] = {w.nx[k], w.ny[k], w.nz[k]};
+    const double vr[2] = {w.vx[k], w.vy[k]};
     double u[3];
-    wall_velocity(p, wall, wall_vn_[wi], w.particle[k], n, u);
+    wall_velocity(p, wall, wall_vn_[wi], w.particle[k], n, vr, u);
     const double y[3] = {w.rx[k], w.ry[k], w.rz[k]};
     pass.contact(u, n, y, w.gap[k] * inv_dt, w.inv_an[k], w.inv_at[k], wall_mu_[wi], 0.0, m + k, sums);
   }
@@ -433,8 +434,7 @@ SweepSums NlgsSolver::apgd_sweep(Particles& p, const std::vector<Wall>& walls, C
     const double* r = &e_[3 * (m + k)];
     const double dr[3] = {r[0] - w.rx[k], r[1] - w.ry[k], r[2] - w.rz[k]};
     w.rx[k] = r[0], w.ry[k] = r[1], w.rz[k] = r[2];
-    const Vec3 wn = walls[w.wall[k]].normal;
-    const double n[3] = {wn.x, wn.y, wn.z};
+    const double n[3] = {w.nx[k], w.ny[k], w.nz[k]};
     push_grain(p, w.particle[k], 1.0, n, dr);
     wall_vn_[w.wall[k]] -= wall_inv_mass_[w.wall[k]] * (dr[0] * n[0] + dr[1] * n[1] + dr[2] * n[2]);
     accumulate(r, dr, sums);
@@ -466,9 +466,16 @@ void NlgsSolver::finish(std::vector<Wall>& walls, const WallContactSet& w, doubl
     if (wall.control == Wall::Control::Stress)
       wall.velocity = wall.velocity + (wall_vn_[k] - dot(wall.velocity, wall.normal)) * wall.normal;
     wall.force = {};
+    wall.torque = wall.normal_load = 0;
   }
-  for (std::size_t k = 0; k < w.size(); ++k)
-    walls[w.wall[k]].force = walls[w.wall[k]].force - (1.0 / dt) * Vec3{w.rx[k], w.ry[k], w.rz[k]};
+  for (std::size_t k = 0; k < w.size(); ++k) {
+    Wall& wall = walls[w.wall[k]];
+    wall.force = wall.force - (1.0 / dt) * Vec3{w.rx[k], w.ry[k], w.rz[k]};
+    // the z torque about the wall's axis of the force -r/dt the grain exerts at lever (lx, ly),
+    // and the normal force it pushes the wall with
+    wall.torque += (w.ly[k] * w.rx[k] - w.lx[k] * w.ry[k]) / dt;
+    wall.normal_load += (w.rx[k] * w.nx[k] + w.ry[k] * w.ny[k] + w.rz[k] * w.nz[k]) / dt;
+  }
 }
 
 Violation NlgsSolver::violation(const Particles& p, const std::vector<Wall>& walls, const ContactSet& c,
@@ -492,9 +499,10 @@ Violation NlgsSolver::violation(const Particles& p, const std::vector<Wall>& wal
   for (std::size_t k = 0; k < w.size(); ++k) {
     const std::uint32_t wi = w.wall[k], j = w.particle[k];
     const Wall& wall = walls[wi];
-    const double n[3] = {wall.normal.x, wall.normal.y, wall.normal.z};
+    const double n[3] = {w.nx[k], w.ny[k], w.nz[k]};
+    const double vr[2] = {w.vx[k], w.vy[k]};
     double u[3];
-    wall_velocity(p, wall, wall_vn_[wi], j, n, u);
+    wall_velocity(p, wall, wall_vn_[wi], j, n, vr, u);
     const double r0[3] = {w.rx[k], w.ry[k], w.rz[k]};
     double en, et;
     local_error(u, n, r0, w.gap[k] * inv_dt, w.inv_an[k], w.inv_at[k], wall_mu_[wi], 0.0, en, et);

@@ -42,12 +42,12 @@ void WallContactSet::clear() { resize(0); }
 void WallContactSet::copy_within(std::size_t from, std::size_t to) {
   wall[to] = wall[from];
   particle[to] = particle[from];
-  for (auto* v : {&gap, &inv_an, &inv_at, &rx, &ry, &rz}) (*v)[to] = (*v)[from];
+  for (auto* v : {&gap, &nx, &ny, &nz, &vx, &vy, &lx, &ly, &inv_an, &inv_at, &rx, &ry, &rz}) (*v)[to] = (*v)[from];
 }
 void WallContactSet::resize(std::size_t m) {
   wall.resize(m);
   particle.resize(m);
-  for (auto* v : {&gap, &inv_an, &inv_at, &rx, &ry, &rz}) v->resize(m);
+  for (auto* v : {&gap, &nx, &ny, &nz, &vx, &vy, &lx, &ly, &inv_an, &inv_at, &rx, &ry, &rz}) v->resize(m);
 }
 
 }  // namespace wetcd

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "wetcd/contact/contact_detection.hpp"
+#include "wetcd/contact/wall_shapes.hpp"
 #include "wetcd/contact/nlgs_solver.hpp"
 #include "wetcd/core/errors.hpp"
 
@@ -100,7 +101,9 @@ Packing generate_packing(const scene::GenerateSpec& spec, const Domain& domain, 
         if (hi < lo) throw InputError(where + "radius " + std::to_string(r) + " does not fit into the region");
       }
       bool inside = true;
-      for (const Wall& w : walls_in) inside = inside && dot(x - w.point, w.normal) >= r;
+      // on every wall's side (its shape's gap: a plane's dot(x - point, normal) - r >= 0 is
+      // dot(...) >= r exactly; an annulus does not hold the grains beyond its edges)
+      for (const Wall& w : walls_in) inside = inside && wall_shapes()[w.shape].gap(w, x, r) >= 0;
       if (!inside || !grid.fits(x, r, out.position, out.radius)) continue;
       grid.add(x, std::uint32_t(k));
       out.position.push_back(x);
@@ -135,6 +138,7 @@ Packing generate_packing(const scene::GenerateSpec& spec, const Domain& domain, 
   for (Wall& w : walls) {
     w.control = Wall::Control::Kinematic;  // held in place while the packing is made
     w.velocity = {};
+    w.angular_velocity = 0;
     w.friction = 0;
   }
   // A region smaller than the domain along an axis acts as a pair of frictionless walls.

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "wetcd/app/wall_controls.hpp"
+#include "wetcd/contact/wall_shapes.hpp"
 #include "wetcd/liquid/model_registry.hpp"
 #include "wetcd/liquid/pendular/redistribution.hpp"
 #include "wetcd/scene/protocol.hpp"
@@ -13,6 +14,13 @@ namespace wetcd::scene {
 namespace {
 using VT = ValueType;
 using B = Bound;
+
+// The registered wall shapes.
+std::vector<std::string> wall_shape_names() {
+  std::vector<std::string> names;
+  for (const auto& w : wall_shapes()) names.push_back(w.name);
+  return names;
+}
 
 // The registered liquid models.
 std::vector<std::string> model_names() {
@@ -60,9 +68,33 @@ std::vector<Parameter> build_table() {
       {"particles.generate.overlap_tolerance", VT::Real, "1e-5", "-", B::Positive, false,
        "Growth ends when no overlap exceeds this fraction of the smallest radius."},
       {"walls[].name", VT::Text, std::nullopt, "-", B::None, true, "Name of the wall (series columns wall.NAME.*)."},
-      {"walls[].point", VT::Vector3, std::nullopt, "length", B::None, true, "A point of the plane."},
-      {"walls[].normal", VT::Vector3, std::nullopt, "-", B::None, true,
-       "Normal pointing towards the grains (normalised on reading). Must be perpendicular to periodic axes."},
+      {"walls[].shape", VT::Choice, "plane", "-", B::None, false,
+       "Shape of the wall (section Wall shapes below): plane, or cylinder (coaxial with z through walls[].point).",
+       wall_shape_names()},
+      {"walls[].point", VT::Vector3, std::nullopt, "length", B::None, true,
+       "A point of the plane; of a cylinder's axis; the axis of an annulus and of a turning plane passes through it "
+       "along z."},
+      {"walls[].normal", VT::Vector3, std::nullopt, "-", B::None, false,
+       "Normal pointing towards the grains (normalised on reading). Must be perpendicular to periodic axes. "
+       "Required for a plane; a cylinder has none."},
+      {"walls[].radius", VT::Real, std::nullopt, "length", B::Positive, false,
+       "Radius of a cylinder (required for shape cylinder)."},
+      {"walls[].side", VT::Choice, std::nullopt, "-", B::None, false,
+       "Where a cylinder's grains lie: inside (distance from the axis below the radius; gap R - rho - r, normal "
+       "towards the axis) or outside (gap rho - R - r, normal away from it). Required for shape cylinder.",
+       {"inside", "outside"}},
+      {"walls[].r_min", VT::Real, std::nullopt, "length", B::NonNegative, false,
+       "A plane cut to an annulus (a part of a split floor): grains whose centre lies closer than r_min to the z "
+       "axis through walls[].point have no contact with it. Needs a normal along z. Default: 0."},
+      {"walls[].r_max", VT::Real, std::nullopt, "length", B::Positive, false,
+       "Outer edge of the annulus: grains whose centre lies at r_max or farther from the axis have no contact "
+       "with it; must exceed r_min. Needs a normal along z. Default: none (the whole plane beyond r_min)."},
+      {"walls[].angular_velocity", VT::Real, "0", "1/time", B::None, false,
+       "Angular velocity [rad/time] of a cylinder or a plane (normal along z) about the z axis through "
+       "walls[].point (positive: counter-clockwise seen from +z). Its material velocity omega e_z x l at a "
+       "contact (l: the contact's lever from the axis) enters the contact's relative velocity, so friction drags "
+       "the grains along; the wall's shape does not change as it turns. A wall with an axis (a cylinder, an "
+       "annulus or a turning plane) adds the series column wall.NAME.torque."},
       {"walls[].velocity", VT::Vector3, "[0, 0, 0]", "length/time", B::None, false,
        "Prescribed velocity (kinematic wall); for a stress wall only its tangential part is prescribed."},
       {"walls[].stress", VT::Real, std::nullopt, "force/length^2", B::NonNegative, false,
@@ -330,8 +362,12 @@ std::string scene_keys_markdown() {
         "contact.verlet_skin 0, the Verlet list's builds otherwise (a checkpoint carries the count, root attribute "
         "`neighbour_rebuilds`) |\n"
         "| `wall_seconds` | s | wall-clock time since the start of this run (process) |\n"
-        "| `wall.NAME.position` | length | the wall's point projected on its normal (p . n) |\n"
-        "| `wall.NAME.force` | force | normal load the grains put on the wall over the step (> 0 pushing) |\n"
+        "| `wall.NAME.position` | length | the wall's point projected on its normal (p . n); a cylinder's radius |\n"
+        "| `wall.NAME.force` | force | normal load the grains put on the wall over the step (> 0 pushing); a "
+        "cylinder's: the sum of its contacts' normal forces |\n"
+        "| `wall.NAME.torque` | force*length | only for a wall with an axis (a cylinder, an annulus or a turning "
+        "plane): z torque the grains' contact forces exert on the wall about the z axis through its point, over "
+        "the step (> 0 counter-clockwise seen from +z) |\n"
         "| `stress_xx`, `stress_yy`, `stress_zz` | force/length^2 | Love-Weber stress of the contact network "
         "(sum of f (x) branch over grain-grain and grain-wall contacts) over the domain volume (a closed wall box: "
         "its present volume), compression > 0 |\n"
@@ -419,6 +455,8 @@ std::string scene_keys_markdown() {
   for (const auto& r : pendular::redistribution_rules()) md << "| `" << r.name << "` | " << r.summary << " |\n";
   md << "\n## Wall controls (`walls[]`)\n\n| name | the wall |\n|---|---|\n";
   for (const auto& c : wall_controls()) md << "| `" << c.name << "` | " << c.summary << " |\n";
+  md << "\n## Wall shapes (`walls[].shape`)\n\n| name | the wall |\n|---|---|\n";
+  for (const auto& w : wall_shapes()) md << "| `" << w.name << "` | " << w.summary << " |\n";
   return md.str();
 }
 

@@ -11,6 +11,7 @@
 
 #include "wetcd/core/errors.hpp"
 #include "wetcd/core/memory.hpp"
+#include "wetcd/contact/wall_shapes.hpp"
 #include "wetcd/core/wall_box.hpp"
 #include "wetcd/scene/parameter_table.hpp"
 #include "wetcd/scene/protocol.hpp"
@@ -593,13 +594,27 @@ Scene build(const Context& ctx, YAML::Node root, const std::string& scene_dir) {
       ws.name = w["name"].as<std::string>();
       if (names[ws.name]++) ctx.fail(key + ".name", "wall name '" + ws.name + "' used twice");
       ws.point = vec(w["point"]);
-      ws.normal = vec(w["normal"]);
-      const double len = norm(ws.normal);
-      if (!(len > 0)) ctx.fail(key + ".normal", "must not be zero");
-      ws.normal = (1.0 / len) * ws.normal;
-      for (int a = 0; a < 3; ++a)
-        if (s.periodic[a] && std::abs(ws.normal[a]) > 1e-12)
-          ctx.fail(key + ".normal", "must be perpendicular to the periodic axes");
+      ws.shape = w["shape"].as<std::string>();
+      ws.has_normal = bool(w["normal"]);
+      if (ws.has_normal) {
+        ws.normal = vec(w["normal"]);
+        const double len = norm(ws.normal);
+        if (!(len > 0)) ctx.fail(key + ".normal", "must not be zero");
+        ws.normal = (1.0 / len) * ws.normal;
+        for (int a = 0; a < 3; ++a)
+          if (s.periodic[a] && std::abs(ws.normal[a]) > 1e-12)
+            ctx.fail(key + ".normal", "must be perpendicular to the periodic axes");
+      }
+      ws.has_radius = bool(w["radius"]);
+      if (ws.has_radius) ws.radius = w["radius"].as<double>();
+      if (w["side"]) ws.side = w["side"].as<std::string>();
+      ws.has_r_min = bool(w["r_min"]);
+      if (ws.has_r_min) ws.r_min = w["r_min"].as<double>();
+      ws.has_r_max = bool(w["r_max"]);
+      if (ws.has_r_max) ws.r_max = w["r_max"].as<double>();
+      ws.angular_velocity = w["angular_velocity"].as<double>();
+      if (ws.shape != "plane" && s.periodic[2])
+        ctx.fail(key + ".shape", "a " + ws.shape + " wall is about the z axis, which must not be periodic");
       ws.velocity = vec(w["velocity"]);
       ws.stress_controlled = bool(w["stress"]);
       if (ws.stress_controlled) {
@@ -622,6 +637,9 @@ Scene build(const Context& ctx, YAML::Node root, const std::string& scene_dir) {
       if (!w["friction"]) w["friction"] = YAML::Clone(root["contact"]["friction"]);
       ws.friction = w["friction"].as<double>();
       ws.glue_depth = w["glue_depth"].as<double>();
+      // the shape's own keys (contact/wall_shapes/NAME.cpp); the table checked the name
+      wall_shapes()[find_wall_shape(ws.shape)].check(
+          ws, [&](const std::string& k, const std::string& what) { ctx.fail(key + "." + k, what); });
       s.walls.push_back(ws);
     }
     // A strain rate is a speed over the distance to the wall across the box: that wall must

@@ -176,6 +176,15 @@ def _strain_rate_wall(**keys):
     return mutate
 
 
+def _drum(**keys):
+    """Mutation that adds a cylinder wall about the z axis through (2, 2, 0) with the given keys."""
+
+    def mutate(scene, _tmp):
+        scene["walls"].append({"name": "drum", "shape": "cylinder", "point": [2, 2, 0], **keys})
+
+    return mutate
+
+
 def _pendular(keys: dict):
     """Mutation that makes the scene pendular with the given liquid keys."""
 
@@ -248,6 +257,20 @@ CASES = [
     Case("missing_domain_min", _drop("domain.min"), expect=["'domain.min'", "missing"]),
     Case("missing_name", _drop("name"), expect=["'name'", "missing"]),
     Case("missing_wall_normal", _drop("walls.0.normal"), expect=["'walls.0.normal'", "missing"]),
+    # wall shapes: a cylinder needs its radius and side; an annulus r_min < r_max
+    Case("cylinder_missing_radius", _drum(side="inside"), expect=["'walls.1.radius'", "missing", "cylinder"]),
+    Case("cylinder_missing_side", _drum(radius=2.5), expect=["'walls.1.side'", "missing", "inside or outside"]),
+    Case("cylinder_bad_side", _drum(radius=2.5, side="within"), expect=["'walls.1.side'", "inside, outside", "within"]),
+    Case("cylinder_with_normal", _drum(radius=2.5, side="inside", normal=[1, 0, 0]), expect=["'walls.1.normal'", "no normal"]),
+    Case("cylinder_moving", _drum(radius=2.5, side="inside", velocity=[1, 0, 0]), expect=["'walls.1.velocity'", "[0, 0, 0]"]),
+    Case("grain_across_cylinder", _drum(radius=1.0, side="inside"), expect=["'walls.1'", "crosses the wall"]),
+    Case("unknown_wall_shape", _set("walls.0.shape", "sphere"), expect=["'walls.0.shape'", "plane, cylinder"]),
+    Case("annulus_r_min_not_below_r_max", lambda s, t: s["walls"][0].update(r_min=2.0, r_max=1.0),
+         expect=["'walls.0.r_max'", "r_min"]),
+    Case("annulus_tilted", lambda s, t: s["walls"][0].update(normal=[0, 0.6, 0.8], r_max=1.0),
+         expect=["'walls.0.normal'", "along z"]),
+    Case("turning_plane_tilted", lambda s, t: s["walls"][0].update(normal=[0, 0.6, 0.8], angular_velocity=1.0),
+         expect=["'walls.0.normal'", "along z"]),
     # non-physical values
     Case("negative_radius_list", _set("particles.list", [[1, 1, 1, 0.5], [2.5, 1, 1, -0.5]]),
          expect=["'particles.list'", "radius"]),
@@ -507,6 +530,18 @@ def test_valid_base_scene_runs(tmp_path, run_wetcd):
     assert rows and rows[-1]["step"] == "5"
     assert (out_dir / "scene.resolved.yaml").is_file()
     assert (out_dir / "checkpoint_00000005.h5").is_file()
+
+
+def test_valid_wall_shapes_scene_runs(tmp_path, run_wetcd):
+    """The base scene's floor cut to a turning annulus and a cylinder around the grains: it runs, and
+    both walls have their torque column."""
+    scene = base_scene()
+    scene["walls"][0].update(r_max=3.0, angular_velocity=1.0)
+    _drum(radius=2.5, side="inside", angular_velocity=-1.0)(scene, tmp_path)
+    _, out_dir = _run_ok(run_wetcd, tmp_path, scene, "shapes")
+    header, rows = _series_rows(out_dir)
+    assert "wall.floor.torque" in header and "wall.drum.torque" in header
+    assert rows[-1]["step"] == "5"
 
 
 def test_valid_particle_file_scene_runs(tmp_path, run_wetcd):

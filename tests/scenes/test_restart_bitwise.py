@@ -52,6 +52,8 @@ STEPS = {
     # the 40-grain column of test_convergence: a solve of many sweeps each step
     "tests/scenes/column_40.yaml": 20,
     "tests/scenes/protocol_lid.yaml": 100,
+    # grains between turning cylinders on a split floor (cylinder and annulus walls)
+    "tests/scenes/rotating_walls.yaml": 200,
     "tests/scenes/triaxial_protocol.yaml": 200,
 }
 

@@ -58,12 +58,14 @@ class ContactDetection {
   template <class Pair, class Done>
   void visit_pairs(const Particles& p, double margin, Pair&& pair, Done&& done);
   void detect_walls(const Particles& p, const std::vector<Wall>& walls, double margin,
-                    const WallContactSet& previous_walls, WallContactSet& out_walls) const;
+                    const WallContactSet& previous_walls, WallContactSet& out_walls);
 
   Domain domain_;
   int dims_[3] = {1, 1, 1};
   std::vector<std::uint32_t> cell_start_, cell_items_, cell_of_;
   std::vector<std::uint32_t> fill_;
+  WallContactSet wall_found_;            // detect_walls' work (kept: no allocation once grown)
+  std::vector<std::uint32_t> wall_start_;
 };
 
 }  // namespace wetcd

@@ -28,6 +28,11 @@ struct ContactSet {
 struct WallContactSet {
   std::vector<std::uint32_t> wall, particle;
   std::vector<double> gap;
+  std::vector<double> nx, ny, nz;  // unit normal from the wall into the grain (a plane's normal)
+  // The wall's velocity at the contact from its rotation about its axis (0 where it does not
+  // turn; its translation is the wall's own), and the lever (x, y) of the contact from the axis
+  // (the wall's torque).
+  std::vector<double> vx, vy, lx, ly;
   std::vector<double> inv_an, inv_at;
   std::vector<double> rx, ry, rz;
 

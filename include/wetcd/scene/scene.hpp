@@ -34,7 +34,15 @@ struct GenerateSpec {
 
 struct WallSpec {
   std::string name;
+  std::string shape = "plane";  // a name of wall_shapes() (contact/wall_shapes.hpp)
   Vec3 point, normal, velocity;
+  bool has_normal = false;
+  bool has_radius = false;
+  double radius = 0;         // cylinder
+  std::string side;          // cylinder: inside | outside; empty: not given
+  bool has_r_min = false, has_r_max = false;
+  double r_min = 0, r_max = 0;  // plane: annulus about the z axis through point
+  double angular_velocity = 0;  // about +z through point
   bool stress_controlled = false;
   double stress = 0;
   double mass = 0;  // 0: the total grain mass (resolved once the grains exist)

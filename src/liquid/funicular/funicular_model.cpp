@@ -193,8 +193,9 @@ FunicularModel::FunicularModel(const LiquidModelSetUp& setup)
   for (const scene::WallSpec& w : scene_.walls) {
     int axes = 0;
     for (int a = 0; a < 3; ++a) axes += std::abs(w.normal[a]) > 1e-12;
-    if (axes != 1)
-      throw InputError(f + ": key 'walls': liquid.model: funicular needs walls normal to x, y or z (wall '" + w.name + "')");
+    if (axes != 1 || w.has_r_min || w.has_r_max)  // (a cylinder has no normal)
+      throw InputError(f + ": key 'walls': liquid.model: funicular needs whole plane walls normal to x, y or z (wall '" +
+                       w.name + "')");
   }
   law_ = std::make_shared<const liquid::BridgeLaw>(L, table);
 }

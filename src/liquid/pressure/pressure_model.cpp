@@ -52,8 +52,9 @@ void PressureModel::build(SimulationState& state) {
   for (const Wall& w : state.walls) {
     int axes = 0;
     for (int a = 0; a < 3; ++a) axes += std::abs(w.normal[a]) > 1e-12;
-    if (axes != 1)
-      throw InputError(f + ": key 'walls': liquid.model: pressure needs walls normal to x, y or z (wall '" + w.name + "')");
+    if (axes != 1 || w.r_min > 0 || w.r_max < INFINITY)  // (a cylinder has no normal)
+      throw InputError(f + ": key 'walls': liquid.model: pressure needs whole plane walls normal to x, y or z (wall '" +
+                       w.name + "')");
     if (!scene_.fixed && (w.control != Wall::Control::Kinematic || norm(w.velocity) != 0))
       throw InputError(f + ": key 'walls': liquid.model: pressure with moving grains needs fixed walls (wall '" +
                        w.name + "' moves; the network's wall feet stay on the wall planes)");

@@ -333,6 +333,8 @@ OnWall make_wall_contact(Wall wall, double gap, Vec3 v, Vec3 w) {
   p.film[0] = 0;
   s.w.resize(1);
   s.w.wall[0] = 0, s.w.particle[0] = 0;
+  // (the contact carries its normal: a plane copies its own, contact/wall_shapes.hpp)
+  s.w.nx[0] = s.walls[0].normal.x, s.w.ny[0] = s.walls[0].normal.y, s.w.nz[0] = s.walls[0].normal.z;
   s.w.gap[0] = gap;
   s.w.rx[0] = s.w.ry[0] = s.w.rz[0] = 0;
   compute_delassus(p, s.walls, s.c, s.w);

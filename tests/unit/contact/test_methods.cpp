@@ -112,6 +112,8 @@ Problem column(bool rotating, double kick, double warm) {
   }
   s.w.resize(1);
   s.w.wall[0] = 0, s.w.particle[0] = 0;
+  // (the contact carries its normal: a plane copies its own, contact/wall_shapes.hpp)
+  s.w.nx[0] = s.walls[0].normal.x, s.w.ny[0] = s.walls[0].normal.y, s.w.nz[0] = s.walls[0].normal.z;
   s.w.gap[0] = 0;
   s.w.rx[0] = s.w.ry[0] = 0, s.w.rz[0] = warm;
   compute_delassus(s.p, s.walls, s.c, s.w);
@@ -128,6 +130,8 @@ Problem slope(double a) {
   set_grain(s.p, 0, kR * n, {0, 0, -kG * kDt}, false);
   s.w.resize(1);
   s.w.wall[0] = 0, s.w.particle[0] = 0;
+  // (the contact carries its normal: a plane copies its own, contact/wall_shapes.hpp)
+  s.w.nx[0] = s.walls[0].normal.x, s.w.ny[0] = s.walls[0].normal.y, s.w.nz[0] = s.walls[0].normal.z;
   s.w.gap[0] = 0;
   s.w.rx[0] = s.w.ry[0] = s.w.rz[0] = 0;
   compute_delassus(s.p, s.walls, s.c, s.w);

@@ -98,6 +98,7 @@ void expect_identical(const WallContactSet& a, const WallContactSet& b) {
   ASSERT_EQ(a.size(), b.size());
   EXPECT_TRUE(same_bits(a.particle, b.particle) && same_bits(a.wall, b.wall) && same_bits(a.gap, b.gap));
   EXPECT_TRUE(same_bits(a.rx, b.rx) && same_bits(a.inv_an, b.inv_an));
+  EXPECT_TRUE(same_bits(a.nx, b.nx) && same_bits(a.nz, b.nz) && same_bits(a.vx, b.vx) && same_bits(a.lx, b.lx));
 }
 
 std::set<std::pair<std::uint64_t, std::uint64_t>> pairs_by_id(const Particles& p, const ContactSet& c) {

@@ -1,0 +1,56 @@
+"""Turning cylinders and a split floor (tests/scenes/rotating_walls.yaml: 60 grains between a fixed
+outer cylinder and a turning inner one, on a floor split into a fixed annulus and a turning disk).
+
+The grains' angular momentum about the z axis changes only by the walls' torques: gravity is
+parallel to the axis, and grain-grain impulses act in equal and opposite pairs. So between two
+checkpoints L_z(N) - L_z(M) = -sum over the steps and walls of wall.NAME.torque * dt, the torque
+columns of the series. Each torque is taken with the lever of its contact from the axis (on the
+wall), the grain's momentum with its centre and spin: the two differ by the gap of a pair or of a
+cylinder contact times its tangential impulse (gaps of a few 1e-3 R at most), so the balance
+holds to 1e-3 of the change, on 1 and on 2 ranks (the torques summed over the ranks)."""
+import shutil
+
+import h5py
+import numpy as np
+import pytest
+
+from pendular_scenes import run_on_ranks
+from wetcd_post.series import read_series
+
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[2]
+SCENE = REPO / "tests" / "scenes" / "rotating_walls.yaml"
+DENSITY = 1.0  # the scene's particles.density
+
+
+def angular_momentum_z(path):
+    with h5py.File(path, "r") as f:
+        x = f["/particles/position"][...]
+        v = f["/particles/velocity"][...]
+        w = f["/particles/angular_velocity"][...]
+        r = f["/particles/radius"][...]
+    m = DENSITY * 4.0 / 3.0 * np.pi * r**3
+    return float(np.sum(m * (x[:, 0] * v[:, 1] - x[:, 1] * v[:, 0]) + 0.4 * m * r**2 * w[:, 2]))
+
+
+@pytest.mark.parametrize("ranks", [1, 2])
+def test_walls_torques_balance_the_grains_angular_momentum(wetcd_exe, ranks, tmp_path):
+    if ranks > 1 and shutil.which("mpirun") is None:
+        pytest.skip("mpirun not installed")
+    out = tmp_path / "out"
+    start, end = 100, 300
+    run_on_ranks(wetcd_exe, ranks, ["run", SCENE, "--output", out, "--set", f"time.steps={end}", "--set", "output.every=1",
+                                    "--set", "output.snapshot_every=0", "--set", f"output.checkpoint_every={start}"])
+    series = read_series(out)
+    dt = float(series["dt"][0])
+    rows = (series["step"] > start) & (series["step"] <= end)
+    assert rows.sum() == end - start
+    torque = sum(series[f"wall.{name}.torque"][rows] for name in ("outer", "inner", "floor_out", "floor_in"))
+    drag = -float(np.sum(torque)) * dt
+    change = angular_momentum_z(out / f"checkpoint_{end:08d}.h5") - angular_momentum_z(out / f"checkpoint_{start:08d}.h5")
+    print(f"{ranks} rank(s): L_z change {change:.9g}, -sum(torque dt) {drag:.9g}, "
+          f"turning walls' share {-float(np.sum(series['wall.inner.torque'][rows] + series['wall.floor_in.torque'][rows])) * dt:.6g}")
+    # the turning walls drive the grains: the change is not small
+    assert change > 0 and abs(change) > 1e-3 * abs(drag)
+    assert abs(change - drag) <= 1e-3 * abs(drag)
