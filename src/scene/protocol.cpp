@@ -9,7 +9,7 @@ const std::vector<std::string>& phase_key_list() {
   // the friction (frictionless compaction, then mu), the time step, the solver, the output and
   // the liquid's source (condensation, evaporation, injection).
   static const std::vector<std::string> keys = {
-      "contact.friction",   "walls[].velocity", "walls[].stress", "walls[].strain_rate", "walls[].mass",
+      "contact.friction",   "walls[].velocity", "walls[].angular_velocity", "walls[].stress", "walls[].strain_rate", "walls[].mass",
       "walls[].friction",   "time.dt",          "time.max_step_displacement", "solver.*",       "output.*",            "liquid.source.*"};
   return keys;
 }

@@ -617,8 +617,17 @@ Scene build(const Context& ctx, YAML::Node root, const std::string& scene_dir) {
         ctx.fail(key + ".shape", "a " + ws.shape + " wall is about the z axis, which must not be periodic");
       ws.velocity = vec(w["velocity"]);
       ws.stress_controlled = bool(w["stress"]);
+      if (ws.stress_controlled) ws.stress = w["stress"].as<double>();
+      ws.strain_rate_controlled = bool(w["strain_rate"]);
+      if (ws.strain_rate_controlled) ws.strain_rate = w["strain_rate"].as<double>();
+      if (!w["friction"]) w["friction"] = YAML::Clone(root["contact"]["friction"]);
+      ws.friction = w["friction"].as<double>();
+      ws.glue_depth = w["glue_depth"].as<double>();
+      // the shape's own keys first (contact/wall_shapes/NAME.cpp; the table checked the name):
+      // a shape that has no normal refuses the controls that need one by their key
+      wall_shapes()[find_wall_shape(ws.shape)].check(
+          ws, [&](const std::string& k, const std::string& what) { ctx.fail(key + "." + k, what); });
       if (ws.stress_controlled) {
-        ws.stress = w["stress"].as<double>();
         int axis_count = 0;
         for (int a = 0; a < 3; ++a) axis_count += std::abs(ws.normal[a]) > 1e-12;
         if (axis_count != 1) ctx.fail(key + ".normal", "a stress-controlled wall needs a normal along x, y or z");
@@ -626,20 +635,12 @@ Scene build(const Context& ctx, YAML::Node root, const std::string& scene_dir) {
       } else if (w["mass"]) {
         ctx.fail(key + ".mass", "only a stress-controlled wall (with 'stress') has a mass");
       }
-      ws.strain_rate_controlled = bool(w["strain_rate"]);
       if (ws.strain_rate_controlled) {
         if (ws.stress_controlled)
           ctx.fail(key + ".strain_rate", "a wall holds either a stress or a strain rate, not both");
         if (normal_axis(ws.normal) < 0)
           ctx.fail(key + ".normal", "a strain-rate wall needs a normal along x, y or z");
-        ws.strain_rate = w["strain_rate"].as<double>();
       }
-      if (!w["friction"]) w["friction"] = YAML::Clone(root["contact"]["friction"]);
-      ws.friction = w["friction"].as<double>();
-      ws.glue_depth = w["glue_depth"].as<double>();
-      // the shape's own keys (contact/wall_shapes/NAME.cpp); the table checked the name
-      wall_shapes()[find_wall_shape(ws.shape)].check(
-          ws, [&](const std::string& k, const std::string& what) { ctx.fail(key + "." + k, what); });
       s.walls.push_back(ws);
     }
     // A strain rate is a speed over the distance to the wall across the box: that wall must

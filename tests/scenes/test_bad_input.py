@@ -264,6 +264,7 @@ CASES = [
     Case("cylinder_with_normal", _drum(radius=2.5, side="inside", normal=[1, 0, 0]), expect=["'walls.1.normal'", "no normal"]),
     Case("cylinder_moving", _drum(radius=2.5, side="inside", velocity=[1, 0, 0]), expect=["'walls.1.velocity'", "[0, 0, 0]"]),
     Case("grain_across_cylinder", _drum(radius=1.0, side="inside"), expect=["'walls.1'", "crosses the wall"]),
+    Case("cylinder_stress", _drum(radius=2.5, side="inside", stress=1.0), expect=["'walls.1.stress'", "kinematic"]),
     Case("unknown_wall_shape", _set("walls.0.shape", "sphere"), expect=["'walls.0.shape'", "plane, cylinder"]),
     Case("annulus_r_min_not_below_r_max", lambda s, t: s["walls"][0].update(r_min=2.0, r_max=1.0),
          expect=["'walls.0.r_max'", "r_min"]),

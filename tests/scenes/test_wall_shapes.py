@@ -54,3 +54,22 @@ def test_walls_torques_balance_the_grains_angular_momentum(wetcd_exe, ranks, tmp
     # the turning walls drive the grains: the change is not small
     assert change > 0 and abs(change) > 1e-3 * abs(drag)
     assert abs(change - drag) <= 1e-3 * abs(drag)
+
+
+def test_a_restart_may_start_the_walls_turning(wetcd_exe, tmp_path):
+    """walls[].angular_velocity is a phase key (how a wall moves, as walls[].velocity): a cell
+    filled with its walls at rest continues from its checkpoint with them turning (the split-bottom
+    cell's preparation, then its rotation), and only then do the turning walls drag the grains."""
+    still, turning = tmp_path / "still", tmp_path / "turning"
+    at_rest = ["--set", "walls.inner.angular_velocity=0", "--set", "walls.floor_in.angular_velocity=0"]
+    common = ["--set", "output.snapshot_every=0", "--set", "output.checkpoint_every=100", "--set", "output.every=10"]
+    run_on_ranks(wetcd_exe, 1, ["run", SCENE, "--output", still, "--set", "time.steps=100", *common, *at_rest])
+    run_on_ranks(wetcd_exe, 1, ["run", SCENE, "--output", turning, "--set", "time.steps=200", *common,
+                                "--restart", still / "checkpoint_00000100.h5"])
+    l_still = angular_momentum_z(still / "checkpoint_00000100.h5")
+    l_turning = angular_momentum_z(turning / "checkpoint_00000200.h5")
+    print(f"L_z after filling at rest {l_still:.3g}, after 100 turning steps {l_turning:.6g}")
+    # (the still walls' friction may leave the poured grains a little L_z of either sign: measured
+    # 0.023 against 0.62 after turning)
+    assert abs(l_still) < 0.1 * l_turning
+    assert l_turning > 0.1
