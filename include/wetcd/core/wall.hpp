@@ -2,9 +2,10 @@
 // Walls: rigid bodies with at most one translational degree of freedom, along their normal.
 // Their shape (contact/wall_shapes.hpp) is a plane, optionally cut to an annulus about the z
 // axis through `point`, or a cylinder coaxial with z through `point`; either may turn about that
-// axis at a prescribed angular velocity (axisymmetric: no rotation angle is kept). A kinematic wall moves with a prescribed velocity (a strain-rate wall is one whose
-// control sets that velocity every step); a stress-controlled wall carries a mass and the load
-// stress * area and is solved inside the NLGS like any other body.
+// axis at a prescribed angular velocity (axisymmetric: no rotation angle is kept). A kinematic
+// wall moves with a prescribed velocity (a strain-rate wall is one whose control sets that
+// velocity every step); a stress-controlled wall carries a mass and the load stress * area and
+// is solved inside the NLGS like any other body.
 #include <limits>
 #include <string>
 #include <vector>
