@@ -11,6 +11,7 @@
 
 #include "wetcd/core/errors.hpp"
 #include "wetcd/core/memory.hpp"
+#include "wetcd/contact/wall_shapes.hpp"
 #include "wetcd/core/wall_box.hpp"
 #include "wetcd/scene/parameter_table.hpp"
 #include "wetcd/scene/protocol.hpp"
@@ -593,17 +594,40 @@ Scene build(const Context& ctx, YAML::Node root, const std::string& scene_dir) {
       ws.name = w["name"].as<std::string>();
       if (names[ws.name]++) ctx.fail(key + ".name", "wall name '" + ws.name + "' used twice");
       ws.point = vec(w["point"]);
-      ws.normal = vec(w["normal"]);
-      const double len = norm(ws.normal);
-      if (!(len > 0)) ctx.fail(key + ".normal", "must not be zero");
-      ws.normal = (1.0 / len) * ws.normal;
-      for (int a = 0; a < 3; ++a)
-        if (s.periodic[a] && std::abs(ws.normal[a]) > 1e-12)
-          ctx.fail(key + ".normal", "must be perpendicular to the periodic axes");
+      ws.shape = w["shape"].as<std::string>();
+      ws.has_normal = bool(w["normal"]);
+      if (ws.has_normal) {
+        ws.normal = vec(w["normal"]);
+        const double len = norm(ws.normal);
+        if (!(len > 0)) ctx.fail(key + ".normal", "must not be zero");
+        ws.normal = (1.0 / len) * ws.normal;
+        for (int a = 0; a < 3; ++a)
+          if (s.periodic[a] && std::abs(ws.normal[a]) > 1e-12)
+            ctx.fail(key + ".normal", "must be perpendicular to the periodic axes");
+      }
+      ws.has_radius = bool(w["radius"]);
+      if (ws.has_radius) ws.radius = w["radius"].as<double>();
+      if (w["side"]) ws.side = w["side"].as<std::string>();
+      ws.has_r_min = bool(w["r_min"]);
+      if (ws.has_r_min) ws.r_min = w["r_min"].as<double>();
+      ws.has_r_max = bool(w["r_max"]);
+      if (ws.has_r_max) ws.r_max = w["r_max"].as<double>();
+      ws.angular_velocity = w["angular_velocity"].as<double>();
+      if (ws.shape != "plane" && s.periodic[2])
+        ctx.fail(key + ".shape", "a " + ws.shape + " wall is about the z axis, which must not be periodic");
       ws.velocity = vec(w["velocity"]);
       ws.stress_controlled = bool(w["stress"]);
+      if (ws.stress_controlled) ws.stress = w["stress"].as<double>();
+      ws.strain_rate_controlled = bool(w["strain_rate"]);
+      if (ws.strain_rate_controlled) ws.strain_rate = w["strain_rate"].as<double>();
+      if (!w["friction"]) w["friction"] = YAML::Clone(root["contact"]["friction"]);
+      ws.friction = w["friction"].as<double>();
+      ws.glue_depth = w["glue_depth"].as<double>();
+      // the shape's own keys first (contact/wall_shapes/NAME.cpp; the table checked the name):
+      // a shape that has no normal refuses the controls that need one by their key
+      wall_shapes()[find_wall_shape(ws.shape)].check(
+          ws, [&](const std::string& k, const std::string& what) { ctx.fail(key + "." + k, what); });
       if (ws.stress_controlled) {
-        ws.stress = w["stress"].as<double>();
         int axis_count = 0;
         for (int a = 0; a < 3; ++a) axis_count += std::abs(ws.normal[a]) > 1e-12;
         if (axis_count != 1) ctx.fail(key + ".normal", "a stress-controlled wall needs a normal along x, y or z");
@@ -611,17 +635,12 @@ Scene build(const Context& ctx, YAML::Node root, const std::string& scene_dir) {
       } else if (w["mass"]) {
         ctx.fail(key + ".mass", "only a stress-controlled wall (with 'stress') has a mass");
       }
-      ws.strain_rate_controlled = bool(w["strain_rate"]);
       if (ws.strain_rate_controlled) {
         if (ws.stress_controlled)
           ctx.fail(key + ".strain_rate", "a wall holds either a stress or a strain rate, not both");
         if (normal_axis(ws.normal) < 0)
           ctx.fail(key + ".normal", "a strain-rate wall needs a normal along x, y or z");
-        ws.strain_rate = w["strain_rate"].as<double>();
       }
-      if (!w["friction"]) w["friction"] = YAML::Clone(root["contact"]["friction"]);
-      ws.friction = w["friction"].as<double>();
-      ws.glue_depth = w["glue_depth"].as<double>();
       s.walls.push_back(ws);
     }
     // A strain rate is a speed over the distance to the wall across the box: that wall must
