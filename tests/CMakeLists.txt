@@ -50,7 +50,8 @@ set_tests_properties(scenes.test_pores PROPERTIES TIMEOUT 1800)
 # 275 s. So they take turns, beside the one-rank tests. test_kills (SIGKILL during checkpoint
 # writes, issue 17) takes its turn too: its kills are timed against writes of a few ms.
 set_tests_properties(scenes.test_restart_bitwise scenes.test_slurm scenes.test_pendular_mpi scenes.test_triaxial
-                     scenes.test_solver_methods scenes.test_kills PROPERTIES RESOURCE_LOCK two_rank_runs)
+                     scenes.test_solver_methods scenes.test_kills scenes.test_neighbour_exchange
+                     PROPERTIES RESOURCE_LOCK two_rank_runs)
 # Every shipped scene restarted half way on 1 and 2 ranks: the funicular morphology and Haines
 # scenes generate 2000 grains each (about 2.5 minutes for their four cases beside a full run).
 set_tests_properties(scenes.test_restart_bitwise PROPERTIES TIMEOUT 1800)
@@ -78,6 +79,13 @@ foreach(ranks 2 3)
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(unit_mpi.ranks${ranks} PROPERTIES LABELS mpi TIMEOUT 300)
 endforeach()
+# The ghost layer on 4 ranks as well: its slab layout then has middle ranks with 2 partners of 3
+# (the neighbour graph, issue 19).
+add_test(NAME unit_mpi.ranks4
+         COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe --allow-run-as-root ${MPIEXEC_NUMPROC_FLAG} 4
+                 $<TARGET_FILE:unit_tests> --gtest_filter=GhostLayer*
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(unit_mpi.ranks4 PROPERTIES LABELS mpi TIMEOUT 300)
 
 # The installed package (docs/ECOSYSTEM.md): `cmake --install` into a prefix under the build
 # tree, an outside project built against it with find_package(wetcd) and with pkg-config, run on

@@ -77,6 +77,7 @@ Simulation::Simulation(scene::Scene scene, RunOptions options, const parallel::C
   ctx_ = std::make_shared<parallel::Context>(comm_.comm(), state_.domain, bin_edge);
   ctx_->imbalance_threshold = scene_.imbalance_threshold;
   ctx_->rebalance_every = scene_.rebalance_every;
+  if (scene_.all_to_all) ctx_->ghosts.set_routing(parallel::NeighbourGraph::Routing::AllToAll);
   guard_ = std::make_unique<NonFiniteGuard>(ctx_->comm);
   // A restart on the rank count that wrote the checkpoint continues with its partition.
   const bool same_partition = saved_owners && ctx_->decomposition.adopt(*saved_owners);
@@ -298,6 +299,20 @@ void Simulation::write_profile() const {
   const std::uint64_t bytes = comm.sum(ctx_->ghosts.bytes_sent());
   const std::uint64_t messages = comm.sum(ctx_->ghosts.messages_sent());
   const std::uint64_t migrated = comm.sum(ctx_->ghosts.migrated());
+  // Each rank's communication (issue 19): partners of its neighbour graph, what it sent in the
+  // exchanges once per step and in those once per sweep, migrations over all ranks.
+  const parallel::GhostLayer& g = ctx_->ghosts;
+  const std::vector<std::uint64_t> mine{std::uint64_t(g.partners()), g.step_traffic().messages, g.step_traffic().bytes,
+                                        g.sweep_traffic().messages,  g.sweep_traffic().bytes,  g.sweeps(),
+                                        g.global_migrations()};
+  const std::vector<std::uint64_t> all = comm.all_gather_records(mine);
+  const char* names[] = {"partners", "step_messages", "step_bytes", "sweep_messages", "sweep_bytes", "sweep_exchanges",
+                         "global_migrations"};
+  std::vector<std::pair<std::string, std::vector<std::uint64_t>>> per_rank;
+  for (std::size_t c = 0; c < mine.size(); ++c) {
+    per_rank.emplace_back(names[c], std::vector<std::uint64_t>{});
+    for (int r = 0; r < comm.size(); ++r) per_rank.back().second.push_back(all[std::size_t(r) * mine.size() + c]);
+  }
   // The stress walls are unknowns of the contact solve (one more body each in its sweeps and
   // reductions); prescribed walls are not, and a scene without a contact solve has none.
   std::uint64_t wall_unknowns = 0;
@@ -308,7 +323,8 @@ void Simulation::write_profile() const {
                            state_.step - first_step_, updates, pipeline_.timings(),
                            {{"bytes_sent", bytes}, {"messages_sent", messages}, {"migrated", migrated},
                             {"partitions", ctx_->decomposition.partitions()},
-                            {"wall_unknowns", wall_unknowns}});
+                            {"wall_unknowns", wall_unknowns}},
+                           per_rank);
   });
 }
 

@@ -46,11 +46,22 @@ std::string json_number(double value) {
 void write_profile_json(const std::string& path, int ranks, std::uint64_t steps,
                         std::uint64_t contact_updates,
                         const std::vector<std::pair<std::string, double>>& stages,
-                        const std::vector<std::pair<std::string, std::uint64_t>>& counters) {
+                        const std::vector<std::pair<std::string, std::uint64_t>>& counters,
+                        const std::vector<std::pair<std::string, std::vector<std::uint64_t>>>& per_rank) {
   std::string text = "{\n  \"ranks\": " + std::to_string(ranks) +
                      ",\n  \"steps\": " + std::to_string(steps) +
                      ",\n  \"contact_updates\": " + std::to_string(contact_updates);
   for (const auto& [name, value] : counters) text += ",\n  " + json_string(name) + ": " + std::to_string(value);
+  if (!per_rank.empty()) {
+    text += ",\n  \"per_rank\": {";
+    for (std::size_t i = 0; i < per_rank.size(); ++i) {
+      text += (i > 0 ? ",\n    " : "\n    ") + json_string(per_rank[i].first) + ": [";
+      for (std::size_t r = 0; r < per_rank[i].second.size(); ++r)
+        text += (r > 0 ? ", " : "") + std::to_string(per_rank[i].second[r]);
+      text += "]";
+    }
+    text += "\n  }";
+  }
   text += ",\n  \"stages\": {";
   for (std::size_t i = 0; i < stages.size(); ++i) {
     if (i > 0) text += ',';

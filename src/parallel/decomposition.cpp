@@ -57,6 +57,7 @@ bool Decomposition::adopt(const std::vector<std::int32_t>& owners) {
   for (std::int32_t o : owners)
     if (o < 0 || o >= comm_.size()) return false;
   owner_.assign(owners.begin(), owners.end());
+  ++revision_;
   return true;
 }
 
@@ -70,6 +71,7 @@ double Decomposition::imbalance(const Particles& p, const ContactSet& c) const {
 
 void Decomposition::partition(const Particles& p, const ContactSet& c, bool replicated) {
   ++partitions_;
+  ++revision_;
   if (comm_.size() == 1) return;
   const bool counts = !replicated || comm_.rank() == 0;
   const std::uint32_t nb = grid_.bins();

@@ -151,6 +151,12 @@ std::vector<Parameter> build_table() {
       {"parallel.skin", VT::Real, "1.0", "-", B::Positive, false,
        "Extra depth of the bins (and so of the ghost layer) beyond the interaction range, in units of "
        "the largest radius: the most a grain may move relative to a neighbour in one step."},
+      {"parallel.exchange", VT::Choice, "neighbour", "-", B::None, false,
+       "Routing of the ghost exchanges: neighbour (to the ranks owning bins next to the rank's bins only, MPI "
+       "neighbourhood collectives on a graph rebuilt at each repartition; a migration goes over all ranks after a "
+       "repartition or when a grain left for another rank) or all_to_all (every exchange over all ranks, the "
+       "reference: bitwise the same results on a given rank count)."
+       , {"neighbour", "all_to_all"}},
       {"liquid.model", VT::Choice, "none", "-", B::None, false,
        "Liquid model, by name (section Liquid models below): none (dry), pendular (liquid bridges and films) or "
        "pressure (pressure-driven imbibition of the pore network from a reservoir, chapter Sec. 3.4) or funicular "

@@ -680,6 +680,7 @@ Scene build(const Context& ctx, YAML::Node root, const std::string& scene_dir) {
   s.imbalance_threshold = root["parallel"]["imbalance_threshold"].as<double>();
   s.rebalance_every = root["parallel"]["rebalance_every"].as<std::uint64_t>();
   s.skin = root["parallel"]["skin"].as<double>();
+  s.all_to_all = root["parallel"]["exchange"].as<std::string>() == "all_to_all";
   auto lq = root["liquid"];
   s.liquid_model = lq["model"].as<std::string>();
   if (!find_liquid_model(s.liquid_model)) {  // a choice of the table that no model serves yet

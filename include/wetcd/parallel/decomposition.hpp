@@ -40,6 +40,9 @@ class Decomposition {
   // max over ranks of (particles + contacts) / mean; collective.
   double imbalance(const Particles& p, const ContactSet& c) const;
   std::uint64_t partitions() const { return partitions_; }
+  // Changes whenever the bin ownership does (partition, adopt): the ghost layer's neighbour
+  // graph is rebuilt when it no longer matches.
+  std::uint64_t revision() const { return revision_; }
   const std::vector<int>& owners() const { return owner_; }
   // Takes a partition written by a run on the same rank count and bin grid; false if it
   // does not fit (then the caller partitions afresh).
@@ -49,7 +52,7 @@ class Decomposition {
   const Communicator& comm_;
   BinGrid grid_;
   std::vector<int> owner_;
-  std::uint64_t partitions_ = 0;
+  std::uint64_t partitions_ = 0, revision_ = 0;
 };
 
 }  // namespace wetcd::parallel

@@ -2,20 +2,26 @@
 // Ownership and ghost copies across ranks. Locally owned particles come first; the ghosts
 // (particles of bins next to this rank's bins, owned elsewhere) follow, grouped by owner rank.
 // Once per NLGS sweep the velocity changes that contacts made on ghosts are summed into their
-// owners, and the owners' velocities are sent back to every ghost copy.
+// owners, and the owners' velocities are sent back to every ghost copy. Every exchange goes to
+// the partners of the neighbour graph only (the owners of bins next to this rank's bins); a
+// migration goes over all ranks only after a repartition or when a grain left for a rank that is
+// no partner.
 #include <cstdint>
 #include <vector>
 
 #include "wetcd/core/particles.hpp"
 #include "wetcd/parallel/communicator.hpp"
 #include "wetcd/parallel/decomposition.hpp"
+#include "wetcd/parallel/neighbour_graph.hpp"
 #include "wetcd/parallel/records.hpp"
 
 namespace wetcd::parallel {
 
 class GhostLayer {
  public:
-  explicit GhostLayer(const Communicator& comm) : comm_(comm) {}
+  explicit GhostLayer(const Communicator& comm) : comm_(comm), graph_(comm) {}
+  // Before the first build: all_to_all routes every exchange over all ranks (the reference).
+  void set_routing(NeighbourGraph::Routing r) { graph_.set_routing(r); }
 
   // Drops the ghosts, then sends every owned particle whose bin belongs to another rank to
   // that rank, with the contact records it holds (those keyed by its id as lower id) and its
@@ -48,26 +54,38 @@ class GhostLayer {
   void reduce_and_refresh(Particles& p);
 
   std::uint64_t migrated() const { return migrated_; }  // particles this rank sent away
-  std::uint64_t bytes_sent() const { return bytes_sent_; }
-  std::uint64_t messages_sent() const { return messages_sent_; }
+  // What this rank sent: `sweep` the velocity exchanges of the contact solve (sweeps() of them:
+  // one after the warm start and one per sweep), `step` all others (migration, ghost build, mass splitting, per-grain values).
+  const Traffic& sweep_traffic() const { return sweep_; }
+  const Traffic& step_traffic() const { return step_; }
+  std::uint64_t sweeps() const { return sweeps_; }
+  std::uint64_t bytes_sent() const { return sweep_.bytes + step_.bytes; }
+  std::uint64_t messages_sent() const { return sweep_.messages + step_.messages; }
+  // Partners of the present neighbour graph, and migrations that went over all ranks.
+  std::size_t partners() const { return graph_.size(); }
+  const std::vector<int>& partner_ranks() const { return graph_.partners(); }
+  std::uint64_t global_migrations() const { return global_migrations_; }
 
  private:
   struct Velocity {
     double vx, vy, vz, wx, wy, wz;
   };
   const Communicator& comm_;
-  std::vector<std::vector<std::uint32_t>> send_;  // owned indices copied to each rank
-  std::vector<std::size_t> ghost_first_, ghost_count_;  // ghost block of each source rank
+  NeighbourGraph graph_;
+  // Indexed by partner slot (graph_.partners()), not by rank.
+  std::vector<std::vector<std::uint32_t>> send_;  // owned indices copied to each partner
+  std::vector<std::size_t> ghost_first_, ghost_count_;  // ghost block of each partner
   std::vector<std::uint32_t> copies_;          // ranks solving contacts of each local grain
   std::vector<std::uint32_t> shared_;          // owned grains with contacts solved on other ranks
   std::vector<char> is_shared_;
   std::vector<Velocity> remembered_;           // shared grains, then ghosts, at the sweep's start
   std::vector<Velocity> change_;               // per owned grain; only shared entries are used
   std::vector<Velocity> outgoing_, incoming_;  // reused every sweep
-  std::vector<std::size_t> send_counts_;        // send_[r].size()
+  std::vector<std::size_t> send_counts_;        // send_[s].size()
   std::vector<double> true_inv_mass_, true_inv_inertia_;
-  std::uint64_t bytes_sent_ = 0, messages_sent_ = 0, migrated_ = 0;
-  void count(std::size_t bytes_per_rank_total, int messages);
+  std::vector<std::uint32_t> flags_out_, flags_in_;  // mass splitting's per-grain counts
+  Traffic sweep_, step_;
+  std::uint64_t sweeps_ = 0, migrated_ = 0, global_migrations_ = 0;
   void combine_over_copies(const Particles& p, std::vector<double>& values, std::size_t width, bool minimum);
   void value_counts(std::size_t width);  // ghost_values_, send_values_ for `width` numbers per grain
   std::vector<double> values_out_, values_in_;  // reused by the per-grain exchanges

@@ -138,6 +138,7 @@ struct Scene {
   double imbalance_threshold = 0;
   std::uint64_t rebalance_every = 0;
   double skin = 0;  // ghost skin, in units of the largest radius
+  bool all_to_all = false;  // parallel.exchange: all_to_all (every ghost exchange over all ranks)
   std::string liquid_model;  // a name of the liquid-model registry (liquid/model_registry.hpp)
   LiquidSpec liquid;
   std::vector<Phase> protocol;  // empty: one phase, the scene itself (scene/protocol.hpp)

@@ -644,6 +644,16 @@ TEST_F(IoTest, ProfileJsonHoldsTheCounters) {
             "  \"stages\": {}\n}\n");
 }
 
+// Per-rank arrays (issue 19: each rank's partners and traffic) after the counters.
+TEST_F(IoTest, ProfileJsonHoldsPerRankArrays) {
+  const std::string path = own_file("profile.json");
+  write_profile_json(path, 2, 3, 4, {}, {{"partitions", 1}}, {{"partners", {1, 1}}, {"step_bytes", {0, 12}}});
+  EXPECT_EQ(read_text(path),
+            "{\n  \"ranks\": 2,\n  \"steps\": 3,\n  \"contact_updates\": 4,\n  \"partitions\": 1,\n"
+            "  \"per_rank\": {\n    \"partners\": [1, 1],\n    \"step_bytes\": [0, 12]\n  },\n"
+            "  \"stages\": {}\n}\n");
+}
+
 }  // namespace
 
 // issue 17: a device that is always full (/dev/full answers every write with ENOSPC) fails the

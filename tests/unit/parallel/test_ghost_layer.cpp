@@ -2,9 +2,11 @@
 // decomposition, per-grain sums and minima over all copies (sum_over_copies, min_over_copies:
 // ghosts' contributions added into their owners, the totals sent back to every copy), the
 // owners' values refreshed onto the ghosts (refresh), and the velocity exchange of the contact
-// solve with mass splitting (split_masses, reduce_and_refresh).
+// solve with mass splitting (split_masses, reduce_and_refresh); the neighbour graph those
+// exchanges go over (partners, traffic counters, rebuilt on a new ownership) and migration to a
+// rank that is no partner.
 //
-// Meaningful on 2 or more ranks (CTest unit_mpi.ranks2 / ranks3); every test skips on one rank,
+// Meaningful on 2 or more ranks (CTest unit_mpi.ranks2 / ranks3 / ranks4); every test skips on one rank,
 // where every exchange is a no-op. All ranks take the same skip decision, so no rank is left
 // waiting in a collective.
 //
@@ -23,6 +25,7 @@
 #include <mpi.h>
 
 #include <algorithm>
+#include <cstdlib>
 #include <cstdint>
 #include <vector>
 
@@ -62,7 +65,9 @@ struct Layout {
   Context ctx;
   Particles p;
 
-  explicit Layout(int P) : domain(make_domain(P)), ctx(MPI_COMM_WORLD, domain, 1.0) {
+  explicit Layout(int P, NeighbourGraph::Routing routing = NeighbourGraph::Routing::Neighbour)
+      : domain(make_domain(P)), ctx(MPI_COMM_WORLD, domain, 1.0) {
+    ctx.ghosts.set_routing(routing);
     std::vector<std::int32_t> owners(std::size_t(3 * P));
     for (int b = 0; b < 3 * P; ++b) owners[std::size_t(b)] = b / 3;
     ok = ctx.decomposition.adopt(owners);
@@ -264,4 +269,124 @@ TEST(GhostLayer, ReduceAndRefreshAveragesTheSolvingCopies) {
     EXPECT_EQ(p.inv_mass[k], 1.0);
     EXPECT_EQ(p.inv_inertia[k], 2.0);
   }
+}
+
+namespace {
+
+// The ranks owning a bin next to (within one bin of) a bin of `rank`, found by brute force over
+// the bin pairs: an independent computation of the neighbour graph's partners.
+std::vector<int> adjacent_owners(const std::vector<std::int32_t>& owners, int rank) {
+  std::vector<int> out;
+  const int nb = int(owners.size());
+  for (int b = 0; b < nb; ++b)
+    for (int q = 0; q < nb; ++q)
+      if (owners[std::size_t(b)] == rank && owners[std::size_t(q)] != rank && std::abs(b - q) <= 1 &&
+          std::find(out.begin(), out.end(), owners[std::size_t(q)]) == out.end())
+        out.push_back(owners[std::size_t(q)]);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::vector<std::int32_t> slab_owners(int P) {
+  std::vector<std::int32_t> owners(std::size_t(3 * P));
+  for (int b = 0; b < 3 * P; ++b) owners[std::size_t(b)] = b / 3;
+  return owners;
+}
+
+}  // namespace
+
+// The slab layout's partners: the owners of the bins next to the rank's bins (rank r - 1 and
+// r + 1 where they exist), not every other rank: on 4 ranks the middle ranks have 2, the end
+// ranks 1 (P - 1 = 3 under all_to_all routing).
+TEST(GhostLayer, PartnersAreTheOwnersOfAdjacentBins) {
+  const int P = world_size();
+  if (P < 2) GTEST_SKIP() << "needs mpirun -n 2 or more";
+  Layout L(P);
+  ASSERT_TRUE(L.ok);
+  const int r = world_rank();
+  const std::vector<int> expected = adjacent_owners(slab_owners(P), r);
+  EXPECT_EQ(L.ctx.ghosts.partner_ranks(), expected);
+  EXPECT_EQ(L.ctx.ghosts.partners(), std::size_t((r > 0) + (r < P - 1)));
+  Layout A(P, NeighbourGraph::Routing::AllToAll);
+  ASSERT_TRUE(A.ok);
+  EXPECT_EQ(A.ctx.ghosts.partners(), std::size_t(P - 1));
+  // Both routings deliver the same ghosts in the same order.
+  EXPECT_EQ(A.p.id, L.p.id);
+}
+
+// The traffic of the ghost build, counted by hand: one message of counts (an int) and one of
+// records per partner; 2 grains (ParticleRecord each) to each partner. Under all_to_all the
+// messages go to all P - 1 other ranks and the counts to each, the records only to the neighbours.
+TEST(GhostLayer, TrafficCountersCountMessagesAndBytesPerPartner) {
+  const int P = world_size();
+  if (P < 2) GTEST_SKIP() << "needs mpirun -n 2 or more";
+  const int r = world_rank();
+  const std::uint64_t neighbours = std::uint64_t((r > 0) + (r < P - 1));
+  Layout L(P);
+  ASSERT_TRUE(L.ok);
+  EXPECT_EQ(L.ctx.ghosts.step_traffic().messages, 2 * neighbours);
+  EXPECT_EQ(L.ctx.ghosts.step_traffic().bytes, neighbours * (sizeof(int) + 2 * sizeof(ParticleRecord)));
+  Layout A(P, NeighbourGraph::Routing::AllToAll);
+  ASSERT_TRUE(A.ok);
+  EXPECT_EQ(A.ctx.ghosts.step_traffic().messages, 2 * std::uint64_t(P - 1));
+  EXPECT_EQ(A.ctx.ghosts.step_traffic().bytes,
+            std::uint64_t(P - 1) * sizeof(int) + neighbours * 2 * sizeof(ParticleRecord));
+  // A sweep's velocity exchange: to the partners twice (corrections, then velocities), 2 grains
+  // of 6 doubles each way.
+  ContactSet c;
+  WallContactSet w;
+  L.ctx.ghosts.split_masses(L.p, c, w);
+  L.ctx.ghosts.remember_velocities(L.p);
+  L.ctx.ghosts.reduce_and_refresh(L.p);
+  EXPECT_EQ(L.ctx.ghosts.sweeps(), 1u);
+  EXPECT_EQ(L.ctx.ghosts.sweep_traffic().messages, 2 * neighbours);
+  EXPECT_EQ(L.ctx.ghosts.sweep_traffic().bytes, 2 * neighbours * 2 * 6 * sizeof(double));
+}
+
+// Migration: a grain of rank 0 moved into the last bin (rank P - 1's; no partner of rank 0 on 3
+// or more ranks) still arrives, through the global fallback; a move into a partner's bin goes
+// over the graph. Then a new ownership (the slabs in reverse rank order, Decomposition::adopt)
+// sends every grain to its new owner over all ranks, and the next build's graph is the new one.
+TEST(GhostLayer, MigrationReachesRanksThatAreNoPartners) {
+  const int P = world_size();
+  if (P < 2) GTEST_SKIP() << "needs mpirun -n 2 or more";
+  const int r = world_rank();
+  Layout L(P);
+  ASSERT_TRUE(L.ok);
+  std::vector<ContactRecord> contacts;
+  std::vector<WallContactRecord> walls;
+  std::vector<BridgeRecord> bridges;
+  // The first migration under this graph: none leaves, no fallback.
+  L.ctx.ghosts.migrate(L.p, L.ctx.decomposition, contacts, walls, bridges);
+  EXPECT_EQ(L.ctx.ghosts.global_migrations(), 0u);
+  EXPECT_EQ(L.p.owned, 6u);
+  // Rank 0's grain id 0 to the far end (x = 3P - 0.5, bin 3P - 1) with a contact record it holds.
+  if (r == 0) {
+    L.p.x[L.index(0)] = 3.0 * P - 0.5;
+    contacts.push_back({0, 1, 0.25, 0.5, 0.75});
+  }
+  L.ctx.ghosts.migrate(L.p, L.ctx.decomposition, contacts, walls, bridges);
+  const bool far = P >= 3;  // on 2 ranks the last bin is rank 1's, a partner of rank 0
+  EXPECT_EQ(L.ctx.ghosts.global_migrations(), far ? 1u : 0u);
+  auto holds = [&](std::uint64_t id) { return std::find(L.p.id.begin(), L.p.id.end(), id) != L.p.id.end(); };
+  EXPECT_EQ(holds(0), r == P - 1) << "rank " << r;
+  EXPECT_EQ(L.p.owned, std::size_t(r == 0 ? 5 : r == P - 1 ? 7 : 6));
+  EXPECT_EQ(contacts.size(), std::size_t(r == P - 1 ? 1 : 0));
+  if (r == P - 1) {
+    EXPECT_EQ(contacts[0].lo, 0u);
+    EXPECT_EQ(contacts[0].rz, 0.75);
+  }
+  // New ownership: bin b to rank P - 1 - b / 3.
+  std::vector<std::int32_t> reversed(std::size_t(3 * P));
+  for (int b = 0; b < 3 * P; ++b) reversed[std::size_t(b)] = P - 1 - b / 3;
+  ASSERT_TRUE(L.ctx.decomposition.adopt(reversed));
+  const std::uint64_t before = L.ctx.ghosts.global_migrations();
+  L.ctx.ghosts.migrate(L.p, L.ctx.decomposition, contacts, walls, bridges);
+  EXPECT_EQ(L.ctx.ghosts.global_migrations(), before + 1);
+  for (std::size_t k = 0; k < L.p.owned; ++k)
+    EXPECT_EQ(L.ctx.decomposition.owner_of(L.p, k), r) << "id " << L.p.id[k];
+  const std::uint64_t total = L.ctx.comm.sum(std::uint64_t(L.p.owned));
+  EXPECT_EQ(total, 6u * std::uint64_t(P));
+  L.ctx.ghosts.build(L.p, L.ctx.decomposition);
+  EXPECT_EQ(L.ctx.ghosts.partner_ranks(), adjacent_owners(reversed, r));
 }
