@@ -55,7 +55,8 @@ class GhostLayer {
 
   std::uint64_t migrated() const { return migrated_; }  // particles this rank sent away
   // What this rank sent: `sweep` the velocity exchanges of the contact solve (sweeps() of them:
-  // one after the warm start and one per sweep), `step` all others (migration, ghost build, mass splitting, per-grain values).
+  // one after the warm start and one per sweep), `step` all others (migration, ghost build, mass
+  // splitting, per-grain values).
   const Traffic& sweep_traffic() const { return sweep_; }
   const Traffic& step_traffic() const { return step_; }
   std::uint64_t sweeps() const { return sweeps_; }
