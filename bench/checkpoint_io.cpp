@@ -1,7 +1,10 @@
 // Checkpoint write and read bandwidth: a state of N particles (default 1e6) and 3 N contacts
 // written with io::write_state_file (MPI-IO, collective, temporary name + rename) and read back
-// with io::read_state_file, on however many ranks run it (each rank writes its row block).
+// with io::read_state_file, on however many ranks run it (each rank writes its row block): once
+// whole on every rank (io::StateRows::Whole, what a pore-network restart reads), once in blocks
+// (io::StateRows::Blocks, a dry or pendular restart), with the bytes each rank read.
 //   build/bench_checkpoint_io [N] [DIR]
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -49,16 +52,30 @@ int main(int argc, char** argv) {
   wetcd::io::write_state_file(path, s, wetcd::parallel::Communicator(MPI_COMM_WORLD), true);
   MPI_Barrier(MPI_COMM_WORLD);
   const double write_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  t0 = std::chrono::steady_clock::now();
-  const auto back = wetcd::io::read_state_file(path, wetcd::parallel::Communicator(MPI_COMM_WORLD));
-  MPI_Barrier(MPI_COMM_WORLD);
-  const double read_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const wetcd::parallel::Communicator comm(MPI_COMM_WORLD);
+  for (const auto rows : {wetcd::io::StateRows::Whole, wetcd::io::StateRows::Blocks}) {
+    MPI_Barrier(MPI_COMM_WORLD);
+    t0 = std::chrono::steady_clock::now();
+    const auto back = wetcd::io::read_state_file(path, comm, rows);
+    MPI_Barrier(MPI_COMM_WORLD);
+    const double read_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const auto per_rank = comm.all_gather(std::vector<std::uint64_t>{back.bytes_read});
+    const std::uint64_t rows_held = comm.sum(std::uint64_t(back.id.size()));
+    if (rank == 0) {
+      std::uint64_t most = 0;
+      for (std::uint64_t b : per_rank) most = std::max(most, b);
+      std::printf("read %s: %.3f s (%.0f MB/s of the file), rows held %llu; MB read per rank:",
+                  rows == wetcd::io::StateRows::Whole ? "whole " : "blocks", read_s, bytes / 1e6 / read_s,
+                  (unsigned long long)rows_held);
+      for (std::uint64_t b : per_rank) std::printf(" %.1f", b / 1e6);
+      std::printf(" (max %.1f)\n", most / 1e6);
+    }
+  }
   if (rank == 0) {
-    std::printf("checkpoint of %llu particles, %llu contacts, %.1f MB on %d rank(s): write %.3f s (%.0f MB/s), "
-                "read %.3f s (%.0f MB/s, every rank reads the whole file)\n",
+    std::printf("checkpoint of %llu particles, %llu contacts, %.1f MB on %d rank(s): write %.3f s (%.0f MB/s)\n",
                 (unsigned long long)total, (unsigned long long)(3 * total), bytes / 1e6, ranks, write_s,
-                bytes / 1e6 / write_s, read_s, bytes / 1e6 / read_s);
-    std::printf("file size %.1f MB, rows read back %zu\n", std::filesystem::file_size(path) / 1e6, back.id.size());
+                bytes / 1e6 / write_s);
+    std::printf("file size %.1f MB\n", std::filesystem::file_size(path) / 1e6);
     std::filesystem::remove(path);
   }
   MPI_Finalize();

@@ -3,14 +3,17 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <iterator>
 #include <numbers>
 #include <ostream>
+#include <span>
 
 #include "wetcd/app/wall_controls.hpp"
 #include "wetcd/contact/contact_detection.hpp"
 #include "wetcd/core/errors.hpp"
 #include "wetcd/core/wall_box.hpp"
 #include "wetcd/packing/generator.hpp"
+#include "wetcd/parallel/chained_sum.hpp"
 #include "wetcd/parallel/records.hpp"
 
 namespace wetcd {
@@ -135,8 +138,9 @@ void restore_dry_state(const scene::Scene& scene, const std::string& f, const io
     p.inv_mass[k] = scene.fixed ? 0.0 : 1.0 / m;
     p.inv_inertia[k] = scene.fixed ? 0.0 : 1.0 / (0.4 * m * rad * rad);
   }
+  // (Read in blocks, this rank holds only some ids: distribute_spread checks them as it routes.)
   auto known = [&](std::uint64_t id) {
-    if (!std::binary_search(r.id.begin(), r.id.end(), id))
+    if (!r.spread && !std::binary_search(r.id.begin(), r.id.end(), id))
       throw InputError(f + ": a contact names particle id " + std::to_string(id) + ", which the checkpoint lacks");
   };
   const std::size_t m = r.contact_ids.size() / 2;
@@ -218,11 +222,13 @@ void restore_glue(const scene::Scene& scene, const std::string& f, const io::Sta
     if (state.glued_wall(p.id[k]) >= 0) p.inv_mass[k] = p.inv_inertia[k] = 0;
 }
 
-void validate_initial_state(const scene::Scene& scene, const SimulationState& state, double reach, bool restarted) {
+void validate_initial_state(const scene::Scene& scene, const SimulationState& state, double reach, bool restarted,
+                            const parallel::Communicator* spread) {
   const Particles& p = state.particles;
   const std::string where = scene.source == scene::Scene::Source::File ? "particles.file" : "particles.list";
   double rmin = INFINITY, rmax = 0;
   for (double r : p.radius) rmin = std::min(rmin, r), rmax = std::max(rmax, r);
+  if (spread) rmin = -spread->max(-rmin), rmax = spread->max(rmax);  // (exact in any order)
   ContactDetection detection(state.domain);
   const double range = 2 * rmax + std::max(scene.search_margin * rmin, reach);
   if (!detection.range_fits(range))
@@ -277,10 +283,161 @@ void distribute(SimulationState& state, parallel::Context& ctx, bool partition) 
   p = std::move(mine);
 }
 
-void resolve_wall_masses(scene::Scene& scene, SimulationState& state) {
+void share_glue(SimulationState& state, const parallel::Communicator& comm) {
+  struct Glued {
+    std::uint64_t id;
+    std::uint32_t wall;
+  };
+  std::vector<Glued> mine;
+  for (const auto& [id, wall] : state.glued) mine.push_back({id, wall});
+  state.glued.clear();
+  for (const Glued& g : comm.all_gather(mine)) state.glued.emplace_back(g.id, g.wall);
+  std::sort(state.glued.begin(), state.glued.end());
+}
+
+namespace {
+
+// Sends records[k] to rank to[k]; returns what arrives here, concatenated in the senders' rank
+// order (so rows sent in file order from blocks in file order arrive in file order).
+template <class T>
+std::vector<T> route(const parallel::Communicator& comm, const std::vector<T>& records, const std::vector<int>& to) {
+  std::vector<std::vector<T>> send(comm.size());
+  for (std::size_t k = 0; k < records.size(); ++k)
+    if (to[k] >= 0) send[to[k]].push_back(records[k]);
+  std::vector<T> out;
+  for (const auto& part : comm.exchange(send)) out.insert(out.end(), part.begin(), part.end());
+  return out;
+}
+
+struct PendingBridge {
+  parallel::BridgeRecord bridge;
+  double pressure, force;
+};
+
+}  // namespace
+
+void distribute_spread(SimulationState& state, parallel::Context& ctx, bool partition, const std::string& f) {
+  const parallel::Communicator& comm = ctx.comm;
+  Particles& p = state.particles;
+  // The ids each rank read (its block of /particles, ascending): the rank that holds the row of
+  // an id, its "home", answers for it until the rows reach their owners.
+  struct Block {
+    std::uint64_t first, last, rows;
+  };
+  const Block mine{p.size() ? p.id.front() : 0, p.size() ? p.id.back() : 0, p.size()};
+  const std::vector<Block> blocks = comm.all_gather(std::vector<Block>{mine});
+  std::vector<std::pair<std::uint64_t, int>> firsts;  // (first id, rank) of the blocks with rows
+  for (int r = 0; r < comm.size(); ++r) {
+    if (blocks[r].rows == 0) continue;
+    if (!firsts.empty() && blocks[r].first <= blocks[firsts.back().second].last)
+      throw InputError(f + ": particle ids are not ascending");  // (every rank sees the same blocks)
+    firsts.emplace_back(blocks[r].first, r);
+  }
+  auto home = [&](std::uint64_t id) {
+    const auto it = std::upper_bound(firsts.begin(), firsts.end(), std::make_pair(id, comm.size()));
+    return it == firsts.begin() ? -1 : std::prev(it)->second;
+  };
+  auto row_of = [&](std::uint64_t id) -> std::ptrdiff_t {
+    const auto it = std::lower_bound(p.id.begin(), p.id.end(), id);
+    return it != p.id.end() && *it == id ? it - p.id.begin() : -1;
+  };
+  // Problems found on some ranks only are raised on all, once every exchange is done.
+  std::string problem;
+  auto lacks = [&](const char* what, std::uint64_t id) {
+    if (problem.empty())
+      problem = f + ": a " + what + " names particle id " + std::to_string(id) + ", which the checkpoint lacks";
+  };
+
+  // The partition of the restarted run: weights from the particles of every block, summed over
+  // the ranks, are the set-up's (integer counts, no contacts), so this is the partition that
+  // distribute() would compute from the whole set.
+  if (partition) ctx.decomposition.partition(p, ContactSet{}, false);
+  std::vector<int> owner(p.size());
+  for (std::size_t k = 0; k < p.size(); ++k) owner[k] = ctx.decomposition.owner_of(p, k);
+
+  // Per-pair records go to the home of their lower id, which knows its owner; the upper id of a
+  // pair is only checked at its home. Tags of those checks: 0 contact, 1 bridge.
+  struct Query {
+    std::uint64_t id;
+    std::uint32_t kind;
+  };
+  std::vector<Query> queries;
+  std::vector<int> query_to;
+  auto to_home = [&](std::uint64_t id, const char* what) {
+    const int h = home(id);
+    if (h < 0) lacks(what, id);
+    return h;
+  };
+  std::vector<int> to;
+  for (const auto& c : state.pending_contacts) {
+    to.push_back(to_home(c.lo, "contact"));
+    queries.push_back({c.hi, 0});
+    query_to.push_back(to_home(c.hi, "contact"));
+  }
+  std::vector<parallel::ContactRecord> contacts = route(comm, state.pending_contacts, to);
+  to.clear();
+  for (const auto& c : state.pending_wall_contacts) to.push_back(to_home(c.particle, "contact"));
+  std::vector<parallel::WallContactRecord> wall_contacts = route(comm, state.pending_wall_contacts, to);
+  to.clear();
+  std::vector<PendingBridge> bridges;
+  for (std::size_t k = 0; k < state.pending_bridges.size(); ++k) {
+    const parallel::BridgeRecord& b = state.pending_bridges[k];
+    bridges.push_back({b, state.pending_bridge_values[k].first, state.pending_bridge_values[k].second});
+    to.push_back(to_home(b.lo, "bridge"));
+    queries.push_back({b.hi, 1});
+    query_to.push_back(to_home(b.hi, "bridge"));
+  }
+  bridges = route(comm, bridges, to);
+  for (const Query& q : route(comm, queries, query_to))
+    if (row_of(q.id) < 0) lacks(q.kind == 0 ? "contact" : "bridge", q.id);
+
+  // From the homes to the owners.
+  auto owner_of_id = [&](std::uint64_t id, const char* what) {
+    const std::ptrdiff_t k = row_of(id);
+    if (k < 0) lacks(what, id);
+    return k < 0 ? -1 : owner[k];
+  };
+  to.clear();
+  for (const auto& c : contacts) to.push_back(owner_of_id(c.lo, "contact"));
+  contacts = route(comm, contacts, to);
+  to.clear();
+  for (const auto& c : wall_contacts) to.push_back(owner_of_id(c.particle, "contact"));
+  wall_contacts = route(comm, wall_contacts, to);
+  to.clear();
+  for (const auto& b : bridges) to.push_back(owner_of_id(b.bridge.lo, "bridge"));
+  bridges = route(comm, bridges, to);
+  std::vector<parallel::ParticleRecord> rows(p.size());
+  for (std::size_t k = 0; k < p.size(); ++k) rows[k] = parallel::pack(p, k);
+  rows = route(comm, rows, owner);
+
+  problem = comm.first_non_empty(problem);
+  if (!problem.empty()) throw InputError(problem);
+  // Blocks in id order, each in id order: the owner's rows arrive in id order, as distribute()
+  // keeps them, and its per-pair records in file order.
+  Particles kept;
+  for (const auto& r : rows) parallel::append(kept, r);
+  kept.owned = kept.size();
+  p = std::move(kept);
+  state.pending_contacts = std::move(contacts);
+  state.pending_wall_contacts = std::move(wall_contacts);
+  state.pending_bridges.clear();
+  state.pending_bridge_values.clear();
+  for (const auto& b : bridges) {
+    state.pending_bridges.push_back(b.bridge);
+    state.pending_bridge_values.emplace_back(b.pressure, b.force);
+  }
+}
+
+void resolve_wall_masses(scene::Scene& scene, SimulationState& state, const parallel::Communicator* spread) {
   double grain_mass = 0;
-  for (std::size_t k = 0; k < state.particles.size(); ++k)
-    grain_mass += scene.density * 4.0 / 3.0 * std::numbers::pi * std::pow(state.particles.radius[k], 3);
+  auto add = [&](std::span<double> sum) {
+    for (std::size_t k = 0; k < state.particles.size(); ++k)
+      sum[0] += scene.density * 4.0 / 3.0 * std::numbers::pi * std::pow(state.particles.radius[k], 3);
+  };
+  if (spread)
+    parallel::chained_sum(*spread, std::span<double>(&grain_mass, 1), add);
+  else
+    add(std::span<double>(&grain_mass, 1));
   for (std::size_t k = 0; k < state.walls.size(); ++k) {
     Wall& w = state.walls[k];
     if (w.control != Wall::Control::Stress) continue;

@@ -59,7 +59,16 @@ Simulation::Simulation(scene::Scene scene, RunOptions options, const parallel::C
   std::string dir_problem = rank_ == 0 ? io::output_dir_problem(options_.output_dir) : std::string();
   comm_.broadcast(dir_problem);
   if (!dir_problem.empty()) throw InputError(dir_problem);
-  if (!options_.restart.empty()) restart_record_ = io::read_state_file(options_.restart, comm_);
+  if (!options_.restart.empty()) {
+    // Where the liquid model restores from each rank's rows, every rank reads only its block of
+    // the grains, contacts and bridges (O(N / P) a rank); the rows go to their owners in
+    // distribute_spread(). Otherwise (a pore network built from every grain) all of the file.
+    const LiquidModelEntry* entry = find_liquid_model(scene_.liquid_model);
+    const bool blocks = entry && entry->restores_from_blocks;
+    restart_record_ = io::read_state_file(options_.restart, comm_, blocks ? io::StateRows::Blocks : io::StateRows::Whole);
+    restart_block_bytes_read_ = restart_record_->block_bytes_read;
+    restart_bytes_read_ = restart_record_->bytes_read;
+  }
   if (!scene_.protocol.empty()) enter_phase();
   const LiquidModelEntry* model = find_liquid_model(scene_.liquid_model);
   if (!model) throw InputError(scene_.file + ": key 'liquid.model': no liquid model '" + scene_.liquid_model + "'");
@@ -70,8 +79,10 @@ Simulation::Simulation(scene::Scene scene, RunOptions options, const parallel::C
   // the most a grain may travel (relative to a neighbour) in one step.
   double rmin = INFINITY, rmax = 0;
   for (double r : state_.particles.radius) rmin = std::min(rmin, r), rmax = std::max(rmax, r);
+  const parallel::Communicator* spread = spread_restart_ ? &comm_ : nullptr;
+  if (spread) rmin = -comm_.max(-rmin), rmax = comm_.max(rmax);  // (exact in any order)
   const double reach = liquid_->reach(rmax);
-  validate_initial_state(scene_, state_, reach, !options_.restart.empty());
+  validate_initial_state(scene_, state_, reach, !options_.restart.empty(), spread);
   const double skin = scene_.skin * rmax;
   const double bin_edge = 2 * rmax + std::max(scene_.search_margin * rmin, reach) + skin;
   ctx_ = std::make_shared<parallel::Context>(comm_.comm(), state_.domain, bin_edge);
@@ -80,7 +91,10 @@ Simulation::Simulation(scene::Scene scene, RunOptions options, const parallel::C
   guard_ = std::make_unique<NonFiniteGuard>(ctx_->comm);
   // A restart on the rank count that wrote the checkpoint continues with its partition.
   const bool same_partition = saved_owners && ctx_->decomposition.adopt(*saved_owners);
-  distribute(state_, *ctx_, !same_partition);
+  if (spread)
+    distribute_spread(state_, *ctx_, !same_partition, options_.restart);
+  else
+    distribute(state_, *ctx_, !same_partition);
   add_dry_stages(pipeline_, scene_, state_, ctx_, rmax, bin_edge - 2 * rmax);
   liquid_->add_stages(pipeline_, state_, ctx_);
   if (phase_ >= 0 && std::size_t(phase_) < scene_.protocol.size()) {
@@ -172,15 +186,31 @@ std::optional<std::vector<std::int32_t>> Simulation::initial_state() {
   } else {
     const io::StateRecord r = std::move(*restart_record_);
     restart_record_.reset();
-    restore_dry_state(scene_, options_.restart, r, state_);
-    state_.box.measure(state_.walls);  // at the checkpoint's wall positions
-    restore_glue(scene_, options_.restart, r, state_, rank_ == 0);
-    liquid_->restore(state_, r);
+    spread_restart_ = r.spread;
+    // Read in blocks, each rank restores its own rows, and a problem one block shows is every
+    // rank's (before the collectives below, which the others would wait in).
+    std::string problem;
+    try {
+      restore_dry_state(scene_, options_.restart, r, state_);
+      state_.box.measure(state_.walls);  // at the checkpoint's wall positions
+      restore_glue(scene_, options_.restart, r, state_, rank_ == 0);
+      liquid_->restore(state_, r);
+    } catch (const InputError& e) {
+      if (!r.spread) throw;
+      problem = e.what();
+    }
+    if (r.spread) {
+      problem = comm_.first_non_empty(problem);
+      if (!problem.empty()) throw InputError(problem);
+      share_glue(state_, comm_);
+    }
     first_step_ = r.step;
     if (r.ranks == ranks_) saved_owners = r.bin_owner;
   }
-  resolve_wall_masses(scene_, state_);
-  sample_ = find_walled_sample(scene_, state_);  // while every rank holds all grains in id order
+  // While every rank holds all grains in id order, or its block of them in id order.
+  const parallel::Communicator* spread = spread_restart_ ? &comm_ : nullptr;
+  resolve_wall_masses(scene_, state_, spread);
+  sample_ = find_walled_sample(scene_, state_, spread);
   return saved_owners;
 }
 
@@ -303,12 +333,18 @@ void Simulation::write_profile() const {
   std::uint64_t wall_unknowns = 0;
   if (pipeline_.has("contact_solve"))
     for (const Wall& w : state_.walls) wall_unknowns += w.control == Wall::Control::Stress;
+  // Each rank's bytes read from the checkpoint of a restart, in rank order (none for a new run).
+  std::vector<std::pair<std::string, std::vector<std::uint64_t>>> per_rank;
+  if (!options_.restart.empty())
+    per_rank = {{"restart_bytes_read", comm.all_gather(std::vector<std::uint64_t>{restart_bytes_read_})},
+                {"restart_block_bytes_read", comm.all_gather(std::vector<std::uint64_t>{restart_block_bytes_read_})}};
   on_rank0([&] {
     io::write_profile_json((fs::path(options_.output_dir) / "profile.json").string(), ranks_,
                            state_.step - first_step_, updates, pipeline_.timings(),
                            {{"bytes_sent", bytes}, {"messages_sent", messages}, {"migrated", migrated},
                             {"partitions", ctx_->decomposition.partitions()},
-                            {"wall_unknowns", wall_unknowns}});
+                            {"wall_unknowns", wall_unknowns}},
+                           per_rank);
   });
 }
 

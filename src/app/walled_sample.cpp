@@ -3,10 +3,14 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <span>
+
+#include "wetcd/parallel/chained_sum.hpp"
 
 namespace wetcd {
 
-std::optional<WalledSample> find_walled_sample(const scene::Scene& scene, const SimulationState& state) {
+std::optional<WalledSample> find_walled_sample(const scene::Scene& scene, const SimulationState& state,
+                                               const parallel::Communicator* spread) {
   if (!state.box.closed()) return std::nullopt;
   WalledSample s;
   s.box = state.box;
@@ -23,13 +27,23 @@ std::optional<WalledSample> find_walled_sample(const scene::Scene& scene, const 
     s.lateral_walls[2 * m + 1] = s.box.upper[a];
   }
   const Particles& p = state.particles;
-  double radii = 0;
-  for (std::size_t k = 0; k < p.size(); ++k) {
-    const double r = p.radius[k];
-    s.grain_volume += 4.0 / 3.0 * std::numbers::pi * r * r * r;
-    radii += r;
+  double sums[2] = {0, 0};  // grain volume, radii
+  auto add = [&](std::span<double> sum) {
+    for (std::size_t k = 0; k < p.size(); ++k) {
+      const double r = p.radius[k];
+      sum[0] += 4.0 / 3.0 * std::numbers::pi * r * r * r;
+      sum[1] += r;
+    }
+  };
+  std::uint64_t grains = p.size();
+  if (spread) {
+    parallel::chained_sum(*spread, sums, add);
+    grains = spread->sum(grains);
+  } else {
+    add(sums);
   }
-  s.mean_radius = p.size() ? radii / double(p.size()) : 0.0;
+  s.grain_volume = sums[0];
+  s.mean_radius = grains ? sums[1] / double(grains) : 0.0;
   s.density = scene.density;
   return s;
 }

@@ -282,6 +282,7 @@ std::vector<T> Hdf5File::read(const std::string& dataset, const RowRange& rows) 
   }
   transfer_rows(path_, dataset, set.get(), NumberType<T>::memory(), file_space.get(),
                 values.data(), dimensions, columns, range, collective_transfer_.get(), false);
+  bytes_read_ += values.size() * sizeof(T);
   return values;
 }
 
@@ -361,6 +362,7 @@ std::vector<std::string> Hdf5File::read_strings(const std::string& dataset) cons
     if (H5Dread(set.get(), memory.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, pointers.data()) < 0)
       fail(dataset, "cannot read dataset");
     for (char* p : pointers) out.emplace_back(p ? p : "");
+    for (const std::string& text : out) bytes_read_ += text.size();
     H5Dvlen_reclaim(memory.get(), space.get(), H5P_DEFAULT, pointers.data());
   } else {
     std::size_t width = H5Tget_size(stored.get());
@@ -373,6 +375,7 @@ std::vector<std::string> Hdf5File::read_strings(const std::string& dataset) cons
       fail(dataset, "cannot read dataset");
     for (hsize_t i = 0; i < rows; ++i)
       out.push_back(from_fixed_cell(cells.data() + i * width, width));
+    bytes_read_ += cells.size();
   }
   return out;
 }

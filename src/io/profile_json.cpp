@@ -46,11 +46,17 @@ std::string json_number(double value) {
 void write_profile_json(const std::string& path, int ranks, std::uint64_t steps,
                         std::uint64_t contact_updates,
                         const std::vector<std::pair<std::string, double>>& stages,
-                        const std::vector<std::pair<std::string, std::uint64_t>>& counters) {
+                        const std::vector<std::pair<std::string, std::uint64_t>>& counters,
+                        const std::vector<std::pair<std::string, std::vector<std::uint64_t>>>& per_rank) {
   std::string text = "{\n  \"ranks\": " + std::to_string(ranks) +
                      ",\n  \"steps\": " + std::to_string(steps) +
                      ",\n  \"contact_updates\": " + std::to_string(contact_updates);
   for (const auto& [name, value] : counters) text += ",\n  " + json_string(name) + ": " + std::to_string(value);
+  for (const auto& [name, values] : per_rank) {
+    text += ",\n  " + json_string(name) + ": [";
+    for (std::size_t r = 0; r < values.size(); ++r) text += (r > 0 ? ", " : "") + std::to_string(values[r]);
+    text += "]";
+  }
   text += ",\n  \"stages\": {";
   for (std::size_t i = 0; i < stages.size(); ++i) {
     if (i > 0) text += ',';

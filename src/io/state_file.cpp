@@ -275,7 +275,12 @@ void write_root_attributes(Hdf5File& file, const StateRecord& s, const std::stri
 // Reads the datasets of one file, checking that each has the shape the layout prescribes.
 class StateFileReader {
  public:
-  StateFileReader(const Hdf5File& file, const std::string& label) : file_(file), label_(label) {}
+  // spread: the tables asked for in blocks are read in blocks over file.comm().
+  StateFileReader(const Hdf5File& file, const std::string& label, bool spread)
+      : file_(file), label_(label), spread_(spread) {}
+
+  bool spread() const { return spread_; }
+  std::uint64_t block_bytes() const { return block_bytes_; }
 
   [[noreturn]] void fail(const std::string& problem) const {
     throw InputError(label_ + ": " + problem);
@@ -307,6 +312,43 @@ class StateFileReader {
     return file_.read<T>(dataset);
   }
 
+  // A table of /particles, /contacts, /wall_contacts or /bridges: this rank's block of its rows
+  // when spread, else all of them. rows_out gets the dataset's row count either way.
+  template <Hdf5Number T>
+  std::vector<T> block(const std::string& dataset, std::size_t columns,
+                       std::optional<std::uint64_t> expected_rows,
+                       std::uint64_t* rows_out = nullptr) {
+    const std::uint64_t rows = check_shape(dataset, columns, expected_rows);
+    if (rows_out) *rows_out = rows;
+    const parallel::Communicator& comm = file_.comm();
+    const std::uint64_t before = file_.bytes_read();
+    if (!spread_) {
+      std::vector<T> values = file_.read<T>(dataset);
+      block_bytes_ += file_.bytes_read() - before;
+      return values;
+    }
+    // The shape is metadata, alike on every rank, so all ranks get here together; a transfer
+    // may fail on some ranks only (the rows of a damaged region), so they agree on the failure.
+    std::vector<T> values;
+    std::string problem;
+    try {
+      values = file_.read<T>(dataset, block_rows(rows, comm.rank(), comm.size()));
+    } catch (const Hdf5Error& e) {
+      problem = e.detail();
+    }
+    problem = comm.first_non_empty(problem);
+    if (!problem.empty()) throw Hdf5Error(file_.path(), "", problem);
+    block_bytes_ += file_.bytes_read() - before;
+    return values;
+  }
+
+  // A problem found in this rank's rows: every rank fails with the lowest rank's problem, or
+  // none does (a collective when spread).
+  void agree(const std::string& problem) const {
+    const std::string first = spread_ ? file_.comm().first_non_empty(problem) : problem;
+    if (!first.empty()) fail(first);
+  }
+
   void require_attribute(const std::string& name) const {
     if (!file_.has_attribute("/", name)) fail("root attribute " + name + " is missing");
   }
@@ -321,13 +363,15 @@ class StateFileReader {
 
   const Hdf5File& file_;
   std::string label_;
+  bool spread_ = false;
+  std::uint64_t block_bytes_ = 0;
 };
 
-StateRecord read_open_file(const Hdf5File& file, std::string& label) {
+StateRecord read_open_file(const Hdf5File& file, std::string& label, bool spread) {
   // The kind names the file in every later message ("checkpoint out/checkpoint_00000100.h5").
   if (file.has_attribute("/", "kind"))
     label = file.read_string_attribute("/", "kind") + " " + file.path();
-  StateFileReader reader(file, label);
+  StateFileReader reader(file, label, spread);
   if (!file.has_attribute("/", "complete") ||
       file.read_attribute<std::uint32_t>("/", "complete") != kComplete)
     reader.fail(
@@ -358,27 +402,27 @@ StateRecord read_open_file(const Hdf5File& file, std::string& label) {
   }
 
   std::uint64_t n = 0, m = 0, k = 0, w = 0;
-  s.id = reader.table<std::uint64_t>("/particles/id", 0, std::nullopt, &n);
-  s.position = reader.table<double>("/particles/position", 3, n);
-  s.velocity = reader.table<double>("/particles/velocity", 3, n);
-  s.angular_velocity = reader.table<double>("/particles/angular_velocity", 3, n);
-  s.radius = reader.table<double>("/particles/radius", 0, n);
+  s.id = reader.block<std::uint64_t>("/particles/id", 0, std::nullopt, &n);
+  s.position = reader.block<double>("/particles/position", 3, n);
+  s.velocity = reader.block<double>("/particles/velocity", 3, n);
+  s.angular_velocity = reader.block<double>("/particles/angular_velocity", 3, n);
+  s.radius = reader.block<double>("/particles/radius", 0, n);
   if (file.exists("/particles/glued_wall"))
-    s.glued_wall = reader.table<std::int32_t>("/particles/glued_wall", 0, n);
-  if (file.exists("/particles/film_volume"))
-    s.film_volume = reader.table<double>("/particles/film_volume", 0, n);
+    s.glued_wall = reader.block<std::int32_t>("/particles/glued_wall", 0, n);
+  const bool film = file.exists("/particles/film_volume");
+  if (film) s.film_volume = reader.block<double>("/particles/film_volume", 0, n);
 
-  s.contact_ids = reader.table<std::uint64_t>("/contacts/ids", 2, std::nullopt, &m);
-  s.contact_impulse = reader.table<double>("/contacts/impulse", 3, m);
-  if (!s.film_volume.empty()) {
+  s.contact_ids = reader.block<std::uint64_t>("/contacts/ids", 2, std::nullopt, &m);
+  s.contact_impulse = reader.block<double>("/contacts/impulse", 3, m);
+  if (film && n > 0) {  // (the row count, not this rank's block: alike on every rank)
     std::uint64_t b = 0;
-    s.bridge_ids = reader.table<std::uint64_t>("/bridges/ids", 2, std::nullopt, &b);
-    s.bridge_volume = reader.table<double>("/bridges/volume", 0, b);
-    s.bridge_pressure = reader.table<double>("/bridges/pressure", 0, b);
-    s.bridge_force = reader.table<double>("/bridges/force", 0, b);
+    s.bridge_ids = reader.block<std::uint64_t>("/bridges/ids", 2, std::nullopt, &b);
+    s.bridge_volume = reader.block<double>("/bridges/volume", 0, b);
+    s.bridge_pressure = reader.block<double>("/bridges/pressure", 0, b);
+    s.bridge_force = reader.block<double>("/bridges/force", 0, b);
     if (file.exists("/bridges/alive")) {
-      s.bridge_alive = reader.table<std::uint32_t>("/bridges/alive", 0, b);
-      s.bridge_cluster = reader.table<std::int32_t>("/bridges/cluster", 0, b);
+      s.bridge_alive = reader.block<std::uint32_t>("/bridges/alive", 0, b);
+      s.bridge_cluster = reader.block<std::int32_t>("/bridges/cluster", 0, b);
     }
   }
 
@@ -415,9 +459,9 @@ StateRecord read_open_file(const Hdf5File& file, std::string& label) {
   }
 
   s.wall_contact_particle =
-      reader.table<std::uint64_t>("/wall_contacts/particle", 0, std::nullopt, &k);
-  s.wall_contact_wall = reader.table<std::uint32_t>("/wall_contacts/wall", 0, k);
-  s.wall_contact_impulse = reader.table<double>("/wall_contacts/impulse", 3, k);
+      reader.block<std::uint64_t>("/wall_contacts/particle", 0, std::nullopt, &k);
+  s.wall_contact_wall = reader.block<std::uint32_t>("/wall_contacts/wall", 0, k);
+  s.wall_contact_impulse = reader.block<double>("/wall_contacts/impulse", 3, k);
 
   reader.check_shape("/walls/name", 0, std::nullopt);
   s.wall_name = file.read_strings("/walls/name");
@@ -430,14 +474,19 @@ StateRecord read_open_file(const Hdf5File& file, std::string& label) {
 
   if (file.exists("/decomposition/bin_owner")) s.bin_owner = file.read<std::int32_t>("/decomposition/bin_owner");
 
+  std::string problem;
   for (std::int32_t wall : s.glued_wall)
-    if (wall < -1 || wall >= std::int32_t(w))
-      reader.fail("dataset /particles/glued_wall holds " + std::to_string(wall) + ", expected -1 or a row of /walls (" +
-                  std::to_string(w) + " rows)");
+    if (problem.empty() && (wall < -1 || wall >= std::int32_t(w)))
+      problem = "dataset /particles/glued_wall holds " + std::to_string(wall) +
+                ", expected -1 or a row of /walls (" + std::to_string(w) + " rows)";
   for (std::uint32_t wall : s.wall_contact_wall)
-    if (wall >= w)
-      reader.fail("dataset /wall_contacts/wall refers to wall " + std::to_string(wall) +
-                  ", but /walls has " + std::to_string(w) + " rows");
+    if (problem.empty() && wall >= w)
+      problem = "dataset /wall_contacts/wall refers to wall " + std::to_string(wall) + ", but /walls has " +
+                std::to_string(w) + " rows";
+  reader.agree(problem);
+  s.spread = spread;
+  s.block_bytes_read = reader.block_bytes();
+  s.bytes_read = file.bytes_read();
   return s;
 }
 
@@ -484,7 +533,7 @@ std::uint64_t state_file_data_bytes(const StateRecord& s, const parallel::Commun
   return comm.sum(count.bytes());
 }
 
-StateRecord read_state_file(const std::string& path, const parallel::Communicator& comm) {
+StateRecord read_state_file(const std::string& path, const parallel::Communicator& comm, StateRows rows) {
   std::string label = "state file " + path;
 
   // A temporary was never renamed: its writer did not finish (the run was killed, at the latest
@@ -522,7 +571,7 @@ StateRecord read_state_file(const std::string& path, const parallel::Communicato
 
   try {
     Hdf5File file(path, comm, Hdf5File::Mode::ReadOnly);
-    StateRecord s = read_open_file(file, label);
+    StateRecord s = read_open_file(file, label, rows == StateRows::Blocks);
     file.close();
     return s;
   } catch (const Hdf5Error& e) {

@@ -110,6 +110,9 @@ class Simulation {
   std::uint64_t first_step_ = 0;  // of this run (restart step or 0)
   std::uint64_t last_row_step_ = 0;  // of the last series row (this run)
   std::optional<io::StateRecord> restart_record_;  // read once, until the state is restored
+  bool spread_restart_ = false;  // the checkpoint was read in blocks (io::StateRows::Blocks)
+  // This rank's bytes read from the checkpoint: of the tables read in blocks, of all datasets.
+  std::uint64_t restart_block_bytes_read_ = 0, restart_bytes_read_ = 0;
   // The protocol phase of this run (-1: no protocol; the protocol's length: all phases ended)
   // and where it began; phase_ended_ once its condition held (the files then name the next).
   std::int64_t phase_ = -1;

@@ -10,6 +10,7 @@
 
 #include "wetcd/app/state.hpp"
 #include "wetcd/core/wall_box.hpp"
+#include "wetcd/parallel/communicator.hpp"
 #include "wetcd/scene/scene.hpp"
 
 namespace wetcd {
@@ -27,8 +28,10 @@ struct WalledSample {
 };
 
 // The sample of a scene whose walls close a box, else nullopt. At set-up, while every rank
-// holds all grains in id order (before they are spread over the ranks).
-std::optional<WalledSample> find_walled_sample(const scene::Scene& scene, const SimulationState& state);
+// holds all grains in id order (before they are spread over the ranks), or, with `spread`, while
+// its ranks hold the blocks of a checkpoint read in blocks (in id order; collective then).
+std::optional<WalledSample> find_walled_sample(const scene::Scene& scene, const SimulationState& state,
+                                               const parallel::Communicator* spread = nullptr);
 
 std::vector<std::string> walled_series_columns();
 // The columns' values. The walls are the same on every rank and their forces are already summed

@@ -68,6 +68,13 @@ struct RowRange {
 RowRange distribute_rows(const parallel::Communicator& comm, std::uint64_t local_rows);
 // All rows on this rank (every rank reads or holds the whole table).
 inline RowRange all_rows(std::uint64_t rows) { return {0, rows, rows}; }
+// Rank `rank` of `ranks`'s contiguous block of a table of `total` rows, for reading it spread
+// over the ranks: rows [total * rank / ranks, total * (rank + 1) / ranks).
+inline RowRange block_rows(std::uint64_t total, int rank, int ranks) {
+  const std::uint64_t first = total * std::uint64_t(rank) / std::uint64_t(ranks);
+  const std::uint64_t last = total * std::uint64_t(rank + 1) / std::uint64_t(ranks);
+  return {first, last - first, total};
+}
 
 struct DatasetShape {
   int rank = 0;               // number of dimensions: 1 or 2
@@ -88,6 +95,9 @@ class Hdf5File {
   const std::string& path() const { return path_; }
   const parallel::Communicator& comm() const { return comm_; }
   hid_t id() const { return file_.get(); }
+  // Bytes of dataset values this rank has read so far (the rows it selected times their size;
+  // strings: the stored width of each row). Attributes and HDF5's metadata are not counted.
+  std::uint64_t bytes_read() const { return bytes_read_; }
 
   // Collective. Flushes and closes; throws if HDF5 could not finish the file (e.g. disk full).
   void close();
@@ -141,6 +151,7 @@ class Hdf5File {
   parallel::Communicator comm_;
   FileHandle file_;
   PropertyListHandle collective_transfer_;  // dataset transfer list: H5FD_MPIO_COLLECTIVE
+  mutable std::uint64_t bytes_read_ = 0;
 };
 
 }  // namespace wetcd::io

@@ -21,10 +21,21 @@ namespace wetcd::io {
 void write_state_file(const std::string& path, const StateRecord& s,
                       const parallel::Communicator& comm, bool checkpoint);
 
-// Collective; every rank gets the whole record. Throws wetcd::InputError naming the file and
-// what is wrong: a temporary (PATH.tmp, io/atomic_file.hpp), missing, not HDF5, truncated,
-// incomplete, missing or mis-shaped datasets.
-StateRecord read_state_file(const std::string& path, const parallel::Communicator& comm);
+// What each rank reads of a state file.
+enum class StateRows {
+  Whole,   // every rank reads every row of every dataset
+  // Rank r of P reads its block (io::block_rows) of each table of /particles, /contacts,
+  // /wall_contacts and /bridges, collectively (one hyperslab a rank), and every row of the rest
+  // (attributes, walls, decomposition, clusters, pores); StateRecord::spread is then true. The
+  // caller routes the rows to their owners (app/initial_state.hpp, distribute_spread).
+  Blocks,
+};
+
+// Collective. Throws wetcd::InputError (on every rank) naming the file and what is wrong: a
+// temporary (PATH.tmp, io/atomic_file.hpp), missing, not HDF5, truncated, incomplete, missing or
+// mis-shaped datasets.
+StateRecord read_state_file(const std::string& path, const parallel::Communicator& comm,
+                            StateRows rows = StateRows::Whole);
 
 // The bytes of the datasets write_state_file writes for this record, summed over the ranks
 // (collective): what the room checked before a write is made of, plus HDF5's metadata.

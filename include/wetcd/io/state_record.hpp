@@ -103,6 +103,15 @@ struct StateRecord {
   // rows; empty on the others). A restart on the same rank count continues with it.
   std::vector<std::int32_t> bin_owner;
 
+  // How the file was read (io::read_state_file): false, every rank holds all rows; true, this
+  // rank holds only its block of the rows of /particles, /contacts, /wall_contacts and /bridges
+  // (io::block_rows, in file order), and all rows of the other groups.
+  bool spread = false;
+  // Bytes of dataset values this rank read: of the tables read in blocks (all rows of them when
+  // not spread), and of all datasets.
+  std::uint64_t block_bytes_read = 0;
+  std::uint64_t bytes_read = 0;
+
   std::size_t particle_count() const { return id.size(); }
 };
 

@@ -40,6 +40,11 @@ struct LiquidModelEntry {
   // Peak resident bytes per grain the model adds to the dry state's (core/memory.hpp), measured;
   // 0 where not measured (the scene is then checked against the dry bound alone).
   double bytes_per_grain = 0;
+  // Whether a restart may read the checkpoint's grains in blocks (io::StateRows::Blocks): the
+  // model's restore() takes each rank's block of /particles and /bridges. False where it needs
+  // every grain on every rank (a pore network built from the whole packing): then every rank
+  // reads the whole file.
+  bool restores_from_blocks = false;
 };
 
 const std::vector<LiquidModelEntry>& liquid_models();

@@ -63,8 +63,9 @@ void PendularModel::restore(SimulationState& s, const io::StateRecord& r) {
   const std::size_t n = r.id.size();
   if (r.film_volume.size() != n) throw InputError(f + ": checkpoint without liquid (/particles/film_volume)");
   s.particles.film = r.film_volume;
+  // (Read in blocks, this rank holds only some ids: distribute_spread checks them as it routes.)
   auto known = [&](std::uint64_t id) {
-    if (!std::binary_search(r.id.begin(), r.id.end(), id))
+    if (!r.spread && !std::binary_search(r.id.begin(), r.id.end(), id))
       throw InputError(f + ": a bridge names particle id " + std::to_string(id) + ", which the checkpoint lacks");
   };
   const std::size_t nb = r.bridge_volume.size();

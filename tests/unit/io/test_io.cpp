@@ -179,9 +179,9 @@ void expect_same_record(const StateRecord& a, const StateRecord& b) {
 }
 
 // The message of the InputError that reading path throws ("" when it does not throw).
-std::string read_error(const std::string& path) {
+std::string read_error(const std::string& path, StateRows rows = StateRows::Whole) {
   try {
-    read_state_file(path, world());
+    read_state_file(path, world(), rows);
   } catch (const wetcd::InputError& e) {
     return e.what();
   }
@@ -243,6 +243,49 @@ TEST_F(IoTest, StateFileRoundTripIsBitwise) {
   EXPECT_EQ(h5.dataset_shape("/contacts/ids").columns, 2u);
   EXPECT_EQ(h5.dataset_shape("/particles/position").columns, 3u);
   h5.close();
+}
+
+// Read in blocks (issue 19), rank r of P holds rows [n r / P, n (r + 1) / P) of each table of
+// /particles, /contacts and /wall_contacts, bitwise those of the record written, and every wall;
+// its bytes of those tables are its rows times a row's bytes (particle: id 8, three vectors 72,
+// radius 8, film 8; contact: ids 16, impulse 24; wall contact: id 8, wall 4, impulse 24), and
+// the ranks' bytes add up to the tables' sizes, which a whole read reads on every rank.
+TEST_F(IoTest, BlocksHoldEachRanksRowsOfTheFile) {
+  const std::size_t n = 101, m = 13, k = 7;
+  const StateRecord all = make_record(n, m, k, 3, true, 2);
+  const std::string path = file("checkpoint_00000100.h5");
+  write_state_file(path, local_part(all), world(), true);
+  const StateRecord whole = read_state_file(path, world());
+  const StateRecord mine = read_state_file(path, world(), StateRows::Blocks);
+  EXPECT_FALSE(whole.spread);
+  EXPECT_TRUE(mine.spread);
+  const std::size_t P = world_size(), r = world_rank();
+  auto rows = [&](std::size_t total) { return total * (r + 1) / P - total * r / P; };
+  auto block = [&](const auto& v, std::size_t total, std::size_t columns) {
+    using T = typename std::decay_t<decltype(v)>::value_type;
+    return std::vector<T>(v.begin() + total * r / P * columns, v.begin() + total * (r + 1) / P * columns);
+  };
+  EXPECT_TRUE(bitwise_equal(mine.id, block(all.id, n, 1)));
+  EXPECT_TRUE(bitwise_equal(mine.position, block(all.position, n, 3)));
+  EXPECT_TRUE(bitwise_equal(mine.velocity, block(all.velocity, n, 3)));
+  EXPECT_TRUE(bitwise_equal(mine.angular_velocity, block(all.angular_velocity, n, 3)));
+  EXPECT_TRUE(bitwise_equal(mine.radius, block(all.radius, n, 1)));
+  EXPECT_TRUE(bitwise_equal(mine.film_volume, block(all.film_volume, n, 1)));
+  EXPECT_TRUE(bitwise_equal(mine.contact_ids, block(all.contact_ids, m, 2)));
+  EXPECT_TRUE(bitwise_equal(mine.contact_impulse, block(all.contact_impulse, m, 3)));
+  EXPECT_TRUE(bitwise_equal(mine.wall_contact_particle, block(all.wall_contact_particle, k, 1)));
+  EXPECT_TRUE(bitwise_equal(mine.wall_contact_wall, block(all.wall_contact_wall, k, 1)));
+  EXPECT_TRUE(bitwise_equal(mine.wall_contact_impulse, block(all.wall_contact_impulse, k, 3)));
+  EXPECT_EQ(mine.wall_name, all.wall_name);
+  EXPECT_TRUE(bitwise_equal(mine.wall_position, all.wall_position));
+  EXPECT_EQ(mine.step, all.step);
+  EXPECT_EQ(mine.block_bytes_read, rows(n) * 96 + rows(m) * 40 + rows(k) * 36);
+  EXPECT_EQ(whole.block_bytes_read, n * 96 + m * 40 + k * 36);
+  std::uint64_t sum = mine.block_bytes_read;
+  MPI_Allreduce(MPI_IN_PLACE, &sum, 1, MPI_UINT64_T, MPI_SUM, MPI_COMM_WORLD);
+  EXPECT_EQ(sum, whole.block_bytes_read);
+  // the rest (walls: names, three vectors) is read whole by both
+  EXPECT_EQ(mine.bytes_read - mine.block_bytes_read, whole.bytes_read - whole.block_bytes_read);
 }
 
 // The room a state file checks for before it is written comes from the same list of datasets as
@@ -402,11 +445,13 @@ TEST_F(IoTest, RowCountMismatchIsRefused) {
     H5Dclose(set);
     H5Sclose(space);
   });
-  const std::string message = read_error(path);
-  EXPECT_NE(message.find("checkpoint " + path +
-                         ": dataset /particles/velocity has 99 rows, expected 100"),
-            std::string::npos)
-      << message;
+  for (const StateRows rows : {StateRows::Whole, StateRows::Blocks}) {
+    const std::string message = read_error(path, rows);
+    EXPECT_NE(message.find("checkpoint " + path +
+                           ": dataset /particles/velocity has 99 rows, expected 100"),
+              std::string::npos)
+        << message;
+  }
 }
 
 TEST_F(IoTest, MissingDatasetIsRefused) {
@@ -638,6 +683,10 @@ TEST_F(IoTest, ProfileJsonHoldsTheCounters) {
             "    \"bad\": null\n"
             "  }\n"
             "}\n");
+  write_profile_json(path, 2, 3, 4, {}, {{"migrated", 5}}, {{"restart_bytes_read", {6, 70}}, {"none", {}}});
+  EXPECT_EQ(read_text(path),
+            "{\n  \"ranks\": 2,\n  \"steps\": 3,\n  \"contact_updates\": 4,\n  \"migrated\": 5,\n"
+            "  \"restart_bytes_read\": [6, 70],\n  \"none\": [],\n  \"stages\": {}\n}\n");
   write_profile_json(path, 1, 0, 0, {});
   EXPECT_EQ(read_text(path),
             "{\n  \"ranks\": 1,\n  \"steps\": 0,\n  \"contact_updates\": 0,\n"

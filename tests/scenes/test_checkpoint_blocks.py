@@ -1,0 +1,100 @@
+"""A restart reads the checkpoint spread over its ranks (issue 19, docs/ARCHITECTURE.md,
+"Reading a checkpoint"): rank r of P reads rows [n r / P, n (r + 1) / P) of every table of
+/particles, /contacts, /wall_contacts and /bridges (n the table's rows), and every rank the small
+rest. The run's profile.json lists each rank's bytes read (restart_block_bytes_read,
+restart_bytes_read); here they are checked against the block sizes computed from the file's own
+dataset shapes with h5py, for checkpoints of 1, 2 and 3 ranks restarted on 1, 2 and 3: a dry
+pour (walls, contacts, wall contacts) and a pendular shear cell (bridges, films, glued grains).
+The restart must continue as the run that wrote the checkpoint did (same rank count: bitwise,
+test_restart_bitwise.py; here each restart must at least finish with every grain once)."""
+import json
+
+import h5py
+import numpy as np
+import pytest
+
+from pendular_scenes import MPIRUN, run_on_ranks, shear_scene
+
+pytestmark = pytest.mark.skipif(MPIRUN is None, reason="mpirun not installed")
+
+BLOCK_GROUPS = ("particles", "contacts", "wall_contacts", "bridges")
+
+DRY = """\
+name: blocks
+domain: {{min: [0, 0, 0], max: [8, 8, 14], periodic: [x, y]}}
+gravity: [0, 0, -1]
+particles:
+  density: 1
+  generate: {{count: 200, radius: 0.5, radius_max: 0.6, seed: 3, region_min: [0, 0, 0], region_max: [8, 8, 8]}}
+walls:
+  - {{name: floor, point: [0, 0, 0], normal: [0, 0, 1]}}
+contact: {{friction: 0.4}}
+solver: {{tolerance: 1e-4, max_iterations: 100}}
+time: {{dt: 0.05, steps: {steps}}}
+output: {{every: 10, checkpoint_every: 20}}
+"""
+
+
+def block_datasets(path):
+    """{name: (rows, bytes per row)} of the tables read in blocks."""
+    out = {}
+    with h5py.File(path, "r") as f:
+        for group in BLOCK_GROUPS:
+            if group not in f:
+                continue
+            for name, d in f[group].items():
+                out[f"{group}/{name}"] = (d.shape[0], int(np.prod(d.shape[1:], dtype=np.int64)) * d.dtype.itemsize)
+    return out
+
+
+def expected_block_bytes(tables, ranks):
+    """Bytes rank r reads of each table: its rows [n r / P, n (r + 1) / P) times the row's bytes."""
+    return [sum((n * (r + 1) // ranks - n * r // ranks) * row for n, row in tables.values()) for r in range(ranks)]
+
+
+def restart_and_check(wetcd_exe, scene, checkpoint, ranks, out, steps_left):
+    run_on_ranks(wetcd_exe, ranks, ["run", scene, "--output", out, "--restart", checkpoint])
+    profile = json.loads((out / "profile.json").read_text())
+    tables = block_datasets(checkpoint)
+    assert tables["particles/id"][0] > 100 and tables["contacts/ids"][0] > 100
+    got = profile["restart_block_bytes_read"]
+    assert got == expected_block_bytes(tables, ranks), (ranks, got)
+    # together, the ranks read each table once: its size in the file
+    assert sum(got) == sum(n * row for n, row in tables.values())
+    # and the rest (walls, decomposition) whole on every rank, the same on each
+    rest = [total - block for total, block in zip(profile["restart_bytes_read"], got)]
+    assert len(set(rest)) == 1 and rest[0] > 0, rest
+    assert profile["steps"] == steps_left
+    return tables
+
+
+@pytest.mark.parametrize("writers", [1, 2, 3])
+def test_dry_checkpoint_is_read_in_blocks_on_any_rank_count(wetcd_exe, tmp_path, writers):
+    scene = tmp_path / "blocks.yaml"
+    scene.write_text(DRY.format(steps=30))
+    run_on_ranks(wetcd_exe, writers, ["run", scene, "--output", tmp_path / "w"])
+    checkpoint = tmp_path / "w" / "checkpoint_00000020.h5"
+    for readers in (1, 2, 3):
+        tables = restart_and_check(wetcd_exe, scene, checkpoint, readers, tmp_path / f"r{readers}", 10)
+        assert tables["wall_contacts/particle"][0] > 10
+        with h5py.File(tmp_path / f"r{readers}" / "checkpoint_00000030.h5", "r") as f:
+            assert np.array_equal(f["particles/id"][()], np.arange(200, dtype=np.uint64))
+
+
+@pytest.mark.parametrize("writers", [1, 2, 3])
+def test_pendular_checkpoint_is_read_in_blocks_on_any_rank_count(wetcd_exe, tmp_path, writers):
+    scene = shear_scene(tmp_path, rule="combined", kappa="0.002", steps=40)
+    common = ["--set", "output.checkpoint_every=20"]
+    run_on_ranks(wetcd_exe, writers, ["run", scene, "--output", tmp_path / "w", *common])
+    checkpoint = tmp_path / "w" / "checkpoint_00000020.h5"
+    for readers in (1, 2, 3):
+        out = tmp_path / f"r{readers}"
+        run_on_ranks(wetcd_exe, readers, ["run", scene, "--output", out, *common, "--restart", checkpoint])
+        profile = json.loads((out / "profile.json").read_text())
+        tables = block_datasets(checkpoint)
+        assert tables["bridges/ids"][0] > 100
+        assert profile["restart_block_bytes_read"] == expected_block_bytes(tables, readers)
+        with h5py.File(out / "checkpoint_00000040.h5", "r") as f, h5py.File(checkpoint, "r") as c:
+            assert np.array_equal(f["particles/id"][()], c["particles/id"][()])
+            # the glued set is the checkpoint's on every rank count
+            assert np.array_equal(f["particles/glued_wall"][()], c["particles/glued_wall"][()])
