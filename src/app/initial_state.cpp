@@ -388,8 +388,6 @@ void distribute_spread(SimulationState& state, parallel::Context& ctx, bool part
     query_to.push_back(to_home(b.hi, "bridge"));
   }
   bridges = route(comm, bridges, to);
-  for (const Query& q : route(comm, queries, query_to))
-    if (row_of(q.id) < 0) lacks(q.kind == 0 ? "contact" : "bridge", q.id);
 
   // From the homes to the owners.
   auto owner_of_id = [&](std::uint64_t id, const char* what) {
@@ -406,6 +404,9 @@ void distribute_spread(SimulationState& state, parallel::Context& ctx, bool part
   to.clear();
   for (const auto& b : bridges) to.push_back(owner_of_id(b.bridge.lo, "bridge"));
   bridges = route(comm, bridges, to);
+  // (after the lower ids, which the whole read checked first)
+  for (const Query& q : route(comm, queries, query_to))
+    if (row_of(q.id) < 0) lacks(q.kind == 0 ? "contact" : "bridge", q.id);
   std::vector<parallel::ParticleRecord> rows(p.size());
   for (std::size_t k = 0; k < p.size(); ++k) rows[k] = parallel::pack(p, k);
   rows = route(comm, rows, owner);

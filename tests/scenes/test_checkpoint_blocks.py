@@ -8,6 +8,7 @@ pour (walls, contacts, wall contacts) and a pendular shear cell (bridges, films,
 The restart must continue as the run that wrote the checkpoint did (same rank count: bitwise,
 test_restart_bitwise.py; here each restart must at least finish with every grain once)."""
 import json
+import subprocess
 
 import h5py
 import numpy as np
@@ -98,3 +99,41 @@ def test_pendular_checkpoint_is_read_in_blocks_on_any_rank_count(wetcd_exe, tmp_
             assert np.array_equal(f["particles/id"][()], c["particles/id"][()])
             # the glued set is the checkpoint's on every rank count
             assert np.array_equal(f["particles/glued_wall"][()], c["particles/glued_wall"][()])
+
+
+def test_bad_checkpoint_fails_on_every_rank_count(wetcd_exe, tmp_path):
+    """A damaged checkpoint read in blocks is every rank's failure: exit 1 naming the file and
+    what is wrong, on 1, 2 and 3 ranks (and no rank left waiting in a collective)."""
+    scene = tmp_path / "blocks.yaml"
+    scene.write_text(DRY.format(steps=30))
+    run_on_ranks(wetcd_exe, 1, ["run", scene, "--output", tmp_path / "w"])
+    good = tmp_path / "w" / "checkpoint_00000020.h5"
+    bad = {}
+    # the last contact names ids beyond the grains' (it lies in the last rank's block): its lower
+    # id, or only its upper id, which is checked where that id's row was read
+    for case, ids in (("lower", [5000, 5001]), ("upper", [0, 5001])):
+        path = tmp_path / f"{case}.h5"
+        path.write_bytes(good.read_bytes())
+        with h5py.File(path, "r+") as f:
+            rows = f["contacts/ids"][()]
+            rows[-1] = ids
+            f["contacts/ids"][...] = rows
+        bad[case] = (path, f"{path}: a contact names particle id {ids[0] if case == 'lower' else ids[1]}, "
+                           "which the checkpoint lacks")
+    # a table one row short of its group's
+    path = tmp_path / "short.h5"
+    path.write_bytes(good.read_bytes())
+    with h5py.File(path, "r+") as f:
+        velocity = f["particles/velocity"][()]
+        del f["particles/velocity"]
+        f["particles/velocity"] = velocity[:-1]
+    bad["short"] = (path, f"checkpoint {path}: dataset /particles/velocity has 199 rows, expected 200")
+    for ranks in (1, 2, 3):
+        for case, (path, message) in bad.items():
+            command = [str(wetcd_exe), "run", str(scene), "--output", str(tmp_path / f"{case}{ranks}"),
+                       "--restart", str(path)]
+            if ranks > 1:
+                command = [MPIRUN, "--oversubscribe", "--allow-run-as-root", "-n", str(ranks), *command]
+            proc = subprocess.run(command, capture_output=True, text=True, timeout=300, stdin=subprocess.DEVNULL)
+            assert proc.returncode == 1, (case, ranks, proc.returncode, proc.stderr[-2000:])
+            assert message in proc.stderr, (case, ranks, proc.stderr[-2000:])
