@@ -14,6 +14,8 @@ add_library(wetcd_fuzz_readers STATIC
   ${SRC}/liquid/pendular/redistribution.cpp ${SRC}/liquid/pressure/pressure_keys.cpp
   ${SRC}/liquid/funicular/funicular_keys.cpp ${SRC}/liquid/bridge_table.cpp ${SRC}/liquid/young_laplace.cpp
   ${SRC}/app/wall_controls.cpp ${SRC}/app/wall_controls/strain_rate.cpp ${SRC}/core/wall_box.cpp ${SRC}/core/memory.cpp
+  ${SRC}/contact/wall_shapes.cpp ${SRC}/contact/wall_shapes/plane.cpp ${SRC}/contact/wall_shapes/cylinder.cpp
+  ${SRC}/core/particles.cpp
   ${SRC}/io/state_file.cpp ${SRC}/io/hdf5_handle.cpp ${SRC}/io/atomic_file.cpp
   ${SRC}/parallel/communicator.cpp ${SRC}/parallel/mpi_io.cpp ${SRC}/parallel/mpi_scope.cpp
   model_stubs.cpp)
