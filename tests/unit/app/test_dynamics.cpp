@@ -5,18 +5,13 @@
 #include <numbers>
 #include <sstream>
 
+#include "simulation_from_yaml.hpp"  // tests/support
 #include "wetcd/app/simulation.hpp"
 
 namespace {
 
 using wetcd::Simulation;
-
-Simulation make(const std::string& yaml) {
-  wetcd::RunOptions o;
-  o.progress = false;
-  o.output_dir = "/tmp/wetcd_unit_unused";
-  return Simulation(wetcd::scene::parse_scene(yaml, "test.yaml"), o, wetcd::parallel::Communicator(MPI_COMM_WORLD));
-}
+using wetcd::test_support::simulation_from_yaml;
 
 // A sphere of radius 1 resting on a plane inclined by alpha about the y axis.
 std::string incline_scene(double alpha_deg, double mu) {
@@ -46,7 +41,7 @@ class Incline : public ::testing::TestWithParam<InclineCase> {};
 TEST_P(Incline, AccelerationMatchesRollingOrSliding) {
   const auto [alpha_deg, mu] = GetParam();
   const double a = alpha_deg * std::numbers::pi / 180, g = 9.81;
-  Simulation sim = make(incline_scene(alpha_deg, mu));
+  Simulation sim = simulation_from_yaml(incline_scene(alpha_deg, mu));
   const int steps = 500;
   for (int k = 0; k < steps; ++k) sim.step();
   const double t = steps * 0.001;
@@ -81,7 +76,7 @@ TEST(Column, ContactForcesCarryTheWeightAbove) {
   for (int k = 0; k < 10; ++k) s << (k ? ", " : "") << "[0, 0, " << 1 + 2 * k << ", 1]";
   s << "]}\nwalls: [{name: floor, point: [0, 0, 0], normal: [0, 0, 1]}]\n"
     << "solver: {tolerance: 1e-10, max_iterations: 5000}\ntime: {dt: 0.001, steps: 100}\n";
-  Simulation sim = make(s.str());
+  Simulation sim = simulation_from_yaml(s.str());
   for (int k = 0; k < 50; ++k) sim.step();
   const auto& st = sim.state();
   const double m = 1000 * 4.0 / 3.0 * std::numbers::pi, g = 9.81, tol = 1e-8;
@@ -104,7 +99,7 @@ TEST(Column, ContactForcesCarryTheWeightAbove) {
 }
 
 TEST(Drop, InelasticImpactStopsAtContact) {
-  Simulation sim = make(
+  Simulation sim = simulation_from_yaml(
       "name: drop\ndomain: {min: [-5, -5, 0], max: [5, 5, 20]}\ngravity: [0, 0, -9.81]\n"
       "particles: {density: 1000, list: [[0, 0, 3.2, 1]]}\n"
       "walls: [{name: floor, point: [0, 0, 0], normal: [0, 0, 1]}]\n"

@@ -8,18 +8,13 @@
 #include <numbers>
 #include <sstream>
 
+#include "simulation_from_yaml.hpp"  // tests/support
 #include "wetcd/app/simulation.hpp"
 
 namespace {
 
 using wetcd::Simulation;
-
-Simulation make(const std::string& yaml) {
-  wetcd::RunOptions o;
-  o.progress = false;
-  o.output_dir = "/tmp/wetcd_unit_unused";
-  return Simulation(wetcd::scene::parse_scene(yaml, "test.yaml"), o, wetcd::parallel::Communicator(MPI_COMM_WORLD));
-}
+using wetcd::test_support::simulation_from_yaml;
 
 constexpr double kG = 9.81, kR = 0.5, kDensity = 2500, kDt = 1e-3;
 const double kMass = kDensity * 4.0 / 3.0 * std::numbers::pi * kR * kR * kR;
@@ -57,7 +52,7 @@ double turntable_slip(const wetcd::Particles& p, double omega, double x, double 
 // centre at -2.5 x0 e_x.
 TEST(Turntable, HighFrictionRollsOnTheCircleOfTwoSeventhsOmega) {
   const double omega = 2, x0 = 2, mu = 0.9;
-  Simulation sim = make(turntable_scene(omega, mu, x0, omega * x0));
+  Simulation sim = simulation_from_yaml(turntable_scene(omega, mu, x0, omega * x0));
   const auto& st = sim.state();
   const auto& p = st.particles;
   const int steps = 1000;
@@ -96,7 +91,7 @@ TEST(Turntable, HighFrictionRollsOnTheCircleOfTwoSeventhsOmega) {
 // (Omega x0 e_y, turning little while the sphere has moved little): a = mu g, dw/dt = 5/2 mu g / R.
 TEST(Turntable, LowFrictionSlidesAtMu) {
   const double omega = 2, x0 = 2, mu = 0.1;
-  Simulation sim = make(turntable_scene(omega, mu, x0, 0));
+  Simulation sim = simulation_from_yaml(turntable_scene(omega, mu, x0, 0));
   const auto& st = sim.state();
   const auto& p = st.particles;
   const int steps = 100;
@@ -141,7 +136,7 @@ std::string drum_scene(double mu) {
 
 TEST(TurningCylinder, SlidesAtMuUntilItRollsWithTheWall) {
   const double mu = 0.3, wall_speed = 2, cyl = 1000;
-  Simulation sim = make(drum_scene(mu));
+  Simulation sim = simulation_from_yaml(drum_scene(mu));
   const auto& st = sim.state();
   const auto& p = st.particles;
   // tangential frame at the sphere's centre
@@ -191,7 +186,7 @@ void settles_on_cylinder(const std::string& side) {
     << "particles: {density: " << kDensity << ", list: [[" << x0 << ", 0, 0, " << kR << "]]}\n"
     << "walls: [{name: drum, shape: cylinder, point: [0, 0, 0], radius: 5, side: " << side << "}]\n"
     << "solver: {tolerance: 1e-12, max_iterations: 200}\ntime: {dt: 1e-3, steps: 1000}\n";
-  Simulation sim = make(s.str());
+  Simulation sim = simulation_from_yaml(s.str());
   for (int k = 0; k < 300; ++k) sim.step();
   const auto& st = sim.state();
   const auto& p = st.particles;
@@ -212,7 +207,7 @@ TEST(CylinderAtRest, GrainOutsideSettlesAtGapZeroCarryingItsWeight) { settles_on
 // An annulus holds only the grains whose centre lies in [r_min, r_max) from its axis: a grain
 // over the hole falls through, one over the ring rests on it.
 TEST(Annulus, HoldsOnlyTheGrainsOverItsRing) {
-  Simulation sim = make(
+  Simulation sim = simulation_from_yaml(
       "name: ring\ndomain: {min: [-10, -10, -10], max: [10, 10, 10]}\ngravity: [0, 0, -9.81]\n"
       "particles: {density: 2500, list: [[0.5, 0, 0.5, 0.5], [3, 0, 0.5, 0.5], [6, 0, 0.5, 0.5]]}\n"
       "walls: [{name: ring, point: [0, 0, 0], normal: [0, 0, 1], r_min: 1, r_max: 5}]\n"
