@@ -55,7 +55,6 @@ WCS=(0 1 3 6 10 15 20 30 40)   # in %
 PENDULAR_MAX=2.4               # %: the largest content the pendular model holds
 GRAIN_VOLUME=${GRAIN_VOLUME:-21617}  # the grains' volume of the scene (funicular tasks' rate)
 WC_PER_STEP=0.0006             # funicular tasks: condensation per step, a share of the void
-DT=0.05                        # the scene's time.dt
 ntasks=$(( ${#SIGMAS[@]} * ${#WCS[@]} ))
 
 # The newest checkpoint of a directory, by step number (the part of the name between
@@ -108,6 +107,13 @@ run_task() {
 
 if ! [ -f "$scene" ]; then
   echo "triaxial_sweep: scene not found: $scene (set SCENE)" >&2
+  exit 2
+fi
+# The scene's time step, as `wetcd check` resolves it (the funicular tasks' condensation rate is a
+# share of the void per step).
+DT=$("$wetcd" check "$scene" | sed -n 's/^time: {dt: \([^,}]*\).*/\1/p')
+if ! [[ "$DT" =~ ^[0-9.eE+-]+$ ]]; then
+  echo "triaxial_sweep: could not read time.dt of $scene from '$wetcd check'" >&2
   exit 2
 fi
 task=${SLURM_ARRAY_TASK_ID:-${TASK:-}}
