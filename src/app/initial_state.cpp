@@ -235,20 +235,30 @@ void validate_initial_state(const scene::Scene& scene, const SimulationState& st
     throw InputError(scene.file + ": key 'domain.periodic': every periodic extent must be at least twice the "
                      "interaction range 2 r_max + max(margin, bridge rupture gap) = " + std::to_string(range));
   if (restarted || scene.source == scene::Scene::Source::Generate) return;
-  // Explicit grains: no overlap between two grains or with a wall.
+  // Explicit grains: no overlap between two grains or with a wall beyond what the packing generator
+  // itself leaves (its default particles.generate.overlap_tolerance, 1e-5 r_min), so that a
+  // generated packing written out as a grains file reads back.
+  const double allowed = scene::kExplicitOverlapTolerance * rmin;
   ContactSet found, none;
   WallContactSet found_walls, none_walls;
   Particles probe = p;
   for (auto& m : probe.inv_mass) m = 1;  // include pairs of fixed grains in the check
   detection.detect(probe, state.walls, 0.0, none, none_walls, found, found_walls);
+  const auto overlap_text = [&](double gap) {
+    char text[96];
+    std::snprintf(text, sizeof text, "%.3g (%.3g r_min; at most %g r_min allowed)", -gap, -gap / rmin,
+                  scene::kExplicitOverlapTolerance);
+    return std::string(text);
+  };
   for (std::size_t k = 0; k < found.size(); ++k)
-    if (found.gap[k] < -1e-9 * rmin)
+    if (found.gap[k] < -allowed)
       throw InputError(scene.file + ": key '" + where + "': particles " + std::to_string(p.id[found.i[k]]) + " and " +
-                       std::to_string(p.id[found.j[k]]) + " overlap by " + std::to_string(-found.gap[k]));
+                       std::to_string(p.id[found.j[k]]) + " overlap by " + overlap_text(found.gap[k]));
   for (std::size_t k = 0; k < found_walls.size(); ++k)
-    if (found_walls.gap[k] < -1e-9 * rmin)
+    if (found_walls.gap[k] < -allowed)
       throw InputError(scene.file + ": key 'walls." + std::to_string(found_walls.wall[k]) + "': particle " +
-                       std::to_string(p.id[found_walls.particle[k]]) + " crosses the wall");
+                       std::to_string(p.id[found_walls.particle[k]]) + " crosses the wall by " +
+                       overlap_text(found_walls.gap[k]));
 }
 
 void distribute(SimulationState& state, parallel::Context& ctx, bool partition) {

@@ -45,9 +45,12 @@ std::vector<Parameter> build_table() {
       {"gravity", VT::Vector3, "[0, 0, 0]", "length/time^2", B::None, false, "Gravitational acceleration."},
       {"particles.density", VT::Real, std::nullopt, "mass/length^3", B::Positive, true, "Grain density."},
       {"particles.list", VT::Rows, std::nullopt, "length, length/time", B::None, false,
-       "Explicit grains, rows [x, y, z, r] or [x, y, z, r, vx, vy, vz]. One of list, file, generate."},
+       "Explicit grains, rows [x, y, z, r] or [x, y, z, r, vx, vy, vz]. One of list, file, generate. Overlaps as for "
+       "particles.file."},
       {"particles.file", VT::Path, std::nullopt, "-", B::None, false,
-       "Text file with one grain a line (x y z r [vx vy vz]); '#' starts a comment. Relative to the scene file."},
+       "Text file with one grain a line (x y z r [vx vy vz]); '#' starts a comment. Relative to the scene file. "
+       "Grains may overlap each other or a wall by at most 1e-5 of the smallest radius (what the packing generator "
+       "leaves), so a generated packing written out reads back."},
       {"particles.fixed", VT::Boolean, "false", "-", B::None, false,
        "Immobilise all grains (no contact solve is run)."},
       {"particles.generate.count", VT::Integer, std::nullopt, "-", B::AtLeastOne, true, "Number of grains."},

@@ -577,7 +577,8 @@ Scene build(const Context& ctx, YAML::Node root, const std::string& scene_dir) {
       ctx.fail(key, "particle " + std::to_string(k) + ": radius must be > 0, got " + std::to_string(r.radius));
     for (int a = 0; a < 3; ++a)
       if (s.periodic[a] ? (r.position[a] < s.domain_min[a] || r.position[a] >= s.domain_max[a])
-                        : (r.position[a] - r.radius < s.domain_min[a] || r.position[a] + r.radius > s.domain_max[a]))
+                        : (r.position[a] - r.radius * (1 - kExplicitOverlapTolerance) < s.domain_min[a] ||
+                           r.position[a] + r.radius * (1 - kExplicitOverlapTolerance) > s.domain_max[a]))
         ctx.fail(key, "particle " + std::to_string(k) + " lies outside the domain");
   }
 

@@ -47,7 +47,8 @@ void share_glue(SimulationState& state, const parallel::Communicator& comm);
 void resolve_wall_masses(scene::Scene& scene, SimulationState& state, const parallel::Communicator* spread = nullptr);
 
 // Bad input in the set-up state: periodic extents below twice the interaction range (`reach`:
-// the liquid model's), and, for explicit grains of a new run, overlaps. `spread`: the grains of a
+// the liquid model's), and, for explicit grains of a new run, overlaps beyond
+// scene::kExplicitOverlapTolerance. `spread`: the grains of a
 // restart are spread over its ranks (the radii's range is then reduced over them; collective).
 void validate_initial_state(const scene::Scene& scene, const SimulationState& state, double reach, bool restarted,
                             const parallel::Communicator* spread = nullptr);

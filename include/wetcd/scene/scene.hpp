@@ -13,6 +13,12 @@
 
 namespace wetcd::scene {
 
+// The largest overlap of two explicit grains (particles.list, particles.file), or of such a grain
+// and a wall or the domain's bounds, that a new run accepts, in units of the smallest radius (of
+// the grain's own radius for the bounds): the packing generator's default overlap tolerance, so
+// that a generated packing written out reads back.
+inline constexpr double kExplicitOverlapTolerance = 1e-5;
+
 struct ParticleRow {
   Vec3 position;
   double radius = 0;
