@@ -24,7 +24,11 @@ const std::vector<LiquidModelEntry>& liquid_models() {
   static const std::vector<LiquidModelEntry> models = {
       {"none", "Dry", "dry grains", nullptr, nullptr, nullptr, make_no_liquid, 0, true},
       {"pendular", "Pendular", "liquid films and capillary bridges (chapter Sec. 3.2, 4.1)", pendular_parameters,
-       read_pendular_keys, pendular_reference, make_pendular_model, 0, true},
+       read_pendular_keys, pendular_reference, make_pendular_model,
+       // Peak RSS of 20 steps of a dense packing (solid fraction 0.55, Wc = 0.01, 2.9 bridges a
+       // grain) against the same grains dry (bench/memory_per_grain.py): 1.38 to 1.40 kB a grain
+       // beyond the dry state's (docs/VALIDATION.md)
+       1300, true},
       {"pressure", "Pressure", "pressure-driven imbibition of the pore network from a reservoir (chapter Sec. 3.4, "
        "4.3; docs/PORES.md)", pressure_parameters, read_pressure_keys, pressure_reference, make_pressure_model,
        // 57 MB at 1750 grains, 127 MB at 17 500 (input/imbibition_front.yaml grown to 0.57, one

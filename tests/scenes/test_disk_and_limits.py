@@ -256,3 +256,16 @@ def test_memory_estimate_counts_the_liquid_model(tmp_path, run_wetcd, repo_root)
                             "--set", "liquid.source=null", "--set", "liquid.content=null", "--set", "liquid.bridge_gap=null",
                             "--set", "liquid.bridge_force=null", "--set", "liquid.contact_angle=null"])
     assert rc == 0, err
+
+
+def test_memory_estimate_counts_the_pendular_model(tmp_path, run_wetcd, repo_root):
+    """The pendular model adds 1300 bytes a grain to the dry 1000 (bench/memory_per_grain.py): a
+    packing of MemAvailable / 1500 grains fits dry (two thirds of the memory) and is refused with
+    bridges (1.53 times the memory), with the model's share in the message."""
+    count = mem_available_bytes() // 1500
+    scene = repo_root / "input" / "shear_cell.yaml"
+    rc, _, err = run_wetcd(["check", scene, "--set", f"particles.generate.count={count}"])
+    assert rc == 1, err
+    assert "'particles.generate.count'" in err and "1300 more with liquid.model pendular" in err, err
+    rc, _, err = run_wetcd(["check", scene, "--set", f"particles.generate.count={count}", "--set", "liquid=null"])
+    assert rc == 0, err
