@@ -17,6 +17,9 @@ The runs are shortened (--scale multiplies the steps):
                     (wetcd_post.liquid.directory_diffusion, 20 bins)
   imbibition_front  600 steps (t = 12000); the front height against time (largest difference from
                     the reference over the series rows) and the liquid volume at the end
+  trimer            1600 steps, as shipped (input/trimer.yaml: condensation on three fixed grains);
+                    the liquid volume per 3 R^3 when the trimer forms and the bridges' pressure
+                    just before (Fig. 13)
 
 A knob that changes time.dt keeps the end time and the output times. The cost of a run is its
 wall time, with the two stages of profile.json that took the most of it; the error of a
@@ -124,11 +127,26 @@ IMBIBITION = SceneBench(
         Variant("dt / 2", "time.dt", [], 0.5),
     ])
 
-SCENES = {s.name: s for s in (DEPOSITION, SHEAR_CELL, IMBIBITION)}
+# The trimer study of the funicular model: fixed grains, so no solver key matters; the presets govern nothing that
+# these scenes use (they set the bridge law themselves), and the time step sets how much liquid
+# condenses between two relaxations of the criteria.
+TRIMER = SceneBench(
+    name="trimer", file="input/trimer.yaml", steps=1600, dt=1, every=1, snapshot_every=0, headline="v_form",
+    variants=[
+        Variant("reference", "preset", ["accuracy=reference"]),
+        Variant("balanced", "preset", ["accuracy=balanced"]),
+        Variant("fast", "preset", ["accuracy=fast"]),
+        Variant("dt x 2", "time.dt", [], 2.0),
+        Variant("dt / 2", "time.dt", [], 0.5),
+        Variant("dt / 4", "time.dt", [], 0.25),
+    ])
+
+SCENES = {s.name: s for s in (DEPOSITION, SHEAR_CELL, IMBIBITION, TRIMER)}
 
 HEADLINE_NAMES = {"floor_force": "floor force (last 10 %): |relative error|",
                   "mu_eff": "lid's mu_eff = F_x / F_z: |relative error|",
-                  "front": "front height: largest |error| / R"}
+                  "front": "front height: largest |error| / R",
+                  "v_form": "liquid volume at the trimer's formation: |relative error|"}
 
 
 def slug(label: str) -> str:
@@ -242,13 +260,27 @@ def errors(scene: SceneBench, q: dict, ref: dict) -> dict:
         return {"floor_force": (q["floor_force"] - ref["floor_force"]) / ref["floor_force"]}
     if scene.name == "shear_cell":
         return {"mu_eff": (q["mu_eff"] - ref["mu_eff"]) / ref["mu_eff"], "D": (q["D"] - ref["D"]) / ref["D"]}
+    if scene.name == "trimer":
+        return {"v_form": (q["v_form"] - ref["v_form"]) / ref["v_form"], "p_max": (q["p_max"] - ref["p_max"]) / ref["p_max"]}
     front_ref = np.interp(q["time"], ref["time"], ref["front"])
     return {"front": float(np.max(np.abs(q["front"] - front_ref))) / scene.radius,
             "liquid_volume": (q["liquid_volume"] - ref["liquid_volume"]) / ref["liquid_volume"]}
 
 
+def trimer_quantities(out: Path) -> dict:
+    s = read_series(out)
+    on = np.nonzero(s["n_trimers"] >= 1)[0]
+    if on.size == 0:
+        raise ValueError(f"{out}: no trimer formed")
+    form = int(on[0])
+    # The volume of the row where the trimer first stands, per 3 R^3 (R = 1), as Fig. 13, and
+    # the bridges' pressure in the row before.
+    return {"v_form": float(s["liquid_volume"][form] / 3.0),
+            "p_max": float(s["largest_body_pressure"][form - 1]), "t_form": float(s["time"][form])}
+
+
 QUANTITIES = {"deposition": deposition_quantities, "shear_cell": shear_cell_quantities,
-              "imbibition_front": imbibition_quantities}
+              "imbibition_front": imbibition_quantities, "trimer": trimer_quantities}
 
 
 def pareto(points: list) -> list:
@@ -265,8 +297,12 @@ def plot(rows: list, png: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     scenes = [s for s in SCENES if any(r["scene"] == s for r in rows)]
-    fig, axes = plt.subplots(1, len(scenes), figsize=(5.2 * len(scenes), 4.6), squeeze=False)
-    for ax, name in zip(axes[0], scenes):
+    cols = min(3, len(scenes))
+    rows_ = (len(scenes) + cols - 1) // cols
+    fig, axes = plt.subplots(rows_, cols, figsize=(5.6 * cols, 4.6 * rows_), squeeze=False)
+    for ax in axes.flat[len(scenes):]:
+        ax.set_visible(False)
+    for ax, name in zip(axes.flat, scenes):
         mine = [r for r in rows if r["scene"] == name and r["variant"] != "reference"]
         nonzero = [r["error"] for r in mine if r["error"] > 0]
         floor = 0.3 * min(nonzero) if nonzero else 1e-3  # an error of exactly 0 is drawn here
@@ -368,7 +404,7 @@ def main() -> int:
         for r in mine:
             extra = []
             for k in ("mean_sweeps", "capped_steps", "max_overlap", "mu_eff", "D", "D_stderr", "liquid_drift",
-                      "liquid_volume", "balance", "pressure_iterations"):
+                      "liquid_volume", "balance", "pressure_iterations", "v_form", "p_max", "t_form"):
                 if k in r:
                     extra.append(f"{k} {r[k]:.4g}")
             print(f"| {r['variant']} | {r['knob']} | {r['wall_seconds']:.1f} | {r['cost_vs_reference']:.3f} | "
