@@ -27,8 +27,11 @@ done
 # unit_tests at build time). fast_unwind_on_malloc=0: full stacks through the system libraries
 # (built without frame pointers), so that scripts/lsan.supp can match them; Open MPI keeps its
 # components loaded (no dlclose), so their frames keep their names instead of <unknown module>.
-export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:fast_unwind_on_malloc=0:strict_string_checks=1:detect_stack_use_after_return=1}"
-export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
+# exitcode=86: a report ends the process with its own code, so that a test expecting exit 1 (bad
+# input) cannot take a report at exit for the refusal it waits for (both sanitizers exit 1 by
+# default, LeakSanitizer 23).
+export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1:fast_unwind_on_malloc=0:strict_string_checks=1:detect_stack_use_after_return=1:exitcode=86}"
+export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1:exitcode=86}"
 export LSAN_OPTIONS="${LSAN_OPTIONS:-suppressions=$ROOT/scripts/lsan.supp:print_suppressions=0}"
 export OMPI_MCA_mca_base_component_disable_dlclose=1
 # Open MPI's shared-memory transport and ASan disagree about mappings; TCP and self suffice.
@@ -47,6 +50,6 @@ if [[ "$SCENES" == 1 ]]; then
   bash scripts/setup_venv.sh
   WETCD_EXE="$ROOT/$BUILD/wetcd" WETCD_SOURCE_DIR="$ROOT" .venv/bin/python -m pytest -q \
     tests/scenes/test_bad_input.py tests/scenes/test_failures.py tests/scenes/test_non_finite.py \
-    tests/scenes/test_liquid_in_files.py
+    tests/scenes/test_liquid_in_files.py tests/scenes/test_grains_file.py
 fi
 echo "sanitize.sh: no sanitizer report"
