@@ -54,16 +54,25 @@ set_tests_properties(scenes.test_restart_bitwise scenes.test_slurm scenes.test_p
                      PROPERTIES RESOURCE_LOCK two_rank_runs)
 # Every shipped scene restarted half way on 1 and 2 ranks: the funicular morphology and Haines
 # scenes generate 2000 grains each (about 2.5 minutes for their four cases beside a full run).
-set_tests_properties(scenes.test_restart_bitwise PROPERTIES TIMEOUT 1800)
+# The one-rank cases are an entry of their own, outside the two-rank runs' turns (that chain and
+# the serial test_mpi were the suite's critical path: about 2000 of its 2204 s in the CI of
+# 2026-12-21).
+set_tests_properties(scenes.test_restart_bitwise PROPERTIES TIMEOUT 1800
+                     ENVIRONMENT "WETCD_EXE=$<TARGET_FILE:wetcd>;WETCD_SOURCE_DIR=${PROJECT_SOURCE_DIR};WETCD_RESTART_RANKS=2")
+add_test(NAME scenes.test_restart_bitwise_one_rank
+         COMMAND ${WETCD_VENV_PYTHON} -m pytest -q ${CMAKE_CURRENT_SOURCE_DIR}/scenes/test_restart_bitwise.py
+         WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(scenes.test_restart_bitwise_one_rank PROPERTIES FIXTURES_REQUIRED venv LABELS scenes TIMEOUT 1800
+                     ENVIRONMENT "WETCD_EXE=$<TARGET_FILE:wetcd>;WETCD_SOURCE_DIR=${PROJECT_SOURCE_DIR};WETCD_RESTART_RANKS=1")
 
 # A fresh clone has no CTestCostData.txt, so `ctest -j` would start the tests in the order they
 # are declared and the longest ones (alphabetically late) last, with the two_rank_runs chain and
-# the serial test_mpi as a tail. COST (seconds, from the CI of 2026-12-20) starts them first;
+# the serial test_mpi as a tail. COST (seconds, from the CI of 2026-12-21) starts them first;
 # test_mpi runs alone (RUN_SERIAL), so it goes before all others rather than wait for a free
 # machine in the middle of the run.
-foreach(timed test_mpi:100000 test_restart_bitwise:726 test_core_physics:682 test_pendular_mpi:355
-              test_slurm:352 test_pores:272 test_pendular:195 test_kills:90 test_bad_input:68 test_triaxial:64
-              test_liquid_in_files:55)
+foreach(timed test_mpi:100000 test_restart_bitwise:300 test_restart_bitwise_one_rank:250 test_core_physics:368
+              test_pendular_mpi:325 test_slurm:504 test_pores:436 test_pendular:292 test_kills:90 test_bad_input:68
+              test_triaxial:191 test_liquid_in_files:55)
   string(REPLACE ":" ";" timed ${timed})
   list(GET timed 0 name)
   list(GET timed 1 seconds)

@@ -12,6 +12,7 @@ The shear cells stop their contact solve at its cap (100 sweeps, tolerance 1e-3)
 they failed this test before the glued set of the rough walls was stored in the checkpoint (a
 restart recomputed it from the positions, and free grains that had come within glue_depth of the
 moving lid were glued too)."""
+import os
 import shutil
 from pathlib import Path
 
@@ -24,6 +25,10 @@ from wetcd_post.series import read_series
 
 REPO = Path(__file__).resolve().parents[2]
 MPIRUN = shutil.which("mpirun")
+# The rank counts run (default both): CTest runs the one-rank cases as an entry of their own beside
+# the other one-rank tests, and the two-rank ones in their turn of the two-rank runs
+# (tests/CMakeLists.txt, RESOURCE_LOCK two_rank_runs).
+RANKS = [int(r) for r in os.environ.get("WETCD_RESTART_RANKS", "1,2").split(",")]
 
 # Steps N of each scene: long enough for the lid of the shear cells to compact the sample (a
 # free grain comes within glue_depth of it before step N/2), short enough for the suite.
@@ -113,7 +118,7 @@ def assert_restart_is_bitwise(wetcd_exe, ranks, scene, steps, tmp_path, extra=()
     return sa
 
 
-@pytest.mark.parametrize("ranks", [1, 2])
+@pytest.mark.parametrize("ranks", RANKS)
 @pytest.mark.parametrize("scene", shipped_scenes())
 def test_shipped_scene_restarts_bitwise(wetcd_exe, scene, ranks, tmp_path):
     if ranks > 1 and MPIRUN is None:
@@ -122,7 +127,7 @@ def test_shipped_scene_restarts_bitwise(wetcd_exe, scene, ranks, tmp_path):
     assert series["step"][-1] == STEPS[scene]
 
 
-@pytest.mark.parametrize("ranks", [1, 2])
+@pytest.mark.parametrize("ranks", RANKS)
 @pytest.mark.parametrize("kappa", ["0", "1", ".inf"])
 def test_capped_pendular_shear_restarts_bitwise(wetcd_exe, kappa, ranks, tmp_path):
     # tolerance 1e-3, at most 50 sweeps: the solve ends at its cap on most steps
@@ -133,7 +138,7 @@ def test_capped_pendular_shear_restarts_bitwise(wetcd_exe, kappa, ranks, tmp_pat
     assert (series["iterations"][1:] == 50).any(), "the solve is meant to end at its cap"
 
 
-@pytest.mark.parametrize("ranks", [1, 2])
+@pytest.mark.parametrize("ranks", RANKS)
 def test_violation_criterion_restarts_bitwise(wetcd_exe, ranks, tmp_path):
     # solver.criterion violation (one max-reduction per check across ranks) on the pendular shear
     # cell, whose bridges shift the bounds by their cohesion: checks every 5 sweeps, a tolerance
@@ -150,7 +155,7 @@ def test_violation_criterion_restarts_bitwise(wetcd_exe, ranks, tmp_path):
     assert (series["constraint_violation"][1:] > 0).all()
 
 
-@pytest.mark.parametrize("ranks", [1, 2])
+@pytest.mark.parametrize("ranks", RANKS)
 def test_verlet_list_restarts_bitwise(wetcd_exe, ranks, tmp_path):
     # contact.verlet_skin > 0: the restart starts without a list and searches at its first step, so
     # the whole run rebuilds after each checkpoint step too; neighbour_rebuilds (a series column,
