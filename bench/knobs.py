@@ -37,8 +37,6 @@ import argparse
 import concurrent.futures as futures
 import csv
 import json
-import math
-import os
 import subprocess
 import sys
 import time
@@ -78,36 +76,37 @@ class SceneBench:
 # Removes the scene's own solver keys so that the preset (or the default) decides them.
 FREE_SOLVER = ["solver.tolerance=null", "solver.max_iterations=null"]
 
+
+def preset_variants(extra: list) -> list:
+    """The reference run and the other two presets, each with the sets `extra`."""
+    return [Variant(p, "preset", [f"accuracy={p}"] + extra) for p in ("reference", "balanced", "fast")]
+
+
+def dt_variants(*factors: float) -> list:
+    return [Variant(f"dt x {f:g}" if f > 1 else f"dt / {1 / f:g}", "time.dt", [], f) for f in factors]
+
+
 DEPOSITION = SceneBench(
     name="deposition", file="input/deposition.yaml", steps=400, dt=0.02, every=1, snapshot_every=0,
     headline="floor_force",
-    variants=[
-        Variant("reference", "preset", ["accuracy=reference"] + FREE_SOLVER),
-        Variant("balanced", "preset", ["accuracy=balanced"] + FREE_SOLVER),
-        Variant("fast", "preset", ["accuracy=fast"] + FREE_SOLVER),
+    variants=preset_variants(FREE_SOLVER) + [
         Variant("shipped (tolerance 1e-4, cap 500)", "scene", []),
         Variant("tolerance 1e-3", "solver.tolerance", ["solver.tolerance=1e-3"]),
         Variant("tolerance 1e-5", "solver.tolerance", ["solver.tolerance=1e-5", "solver.max_iterations=1000"]),
         Variant("criterion violation 1e-4", "solver.criterion",
                 ["solver.criterion=violation", "solver.violation_tolerance=1e-4"]),
-        Variant("dt x 2", "time.dt", [], 2.0),
-        Variant("dt / 2", "time.dt", [], 0.5),
-    ])
+    ] + dt_variants(2.0, 0.5))
 
 SHEAR_CELL = SceneBench(
     name="shear_cell", file="input/shear_cell.yaml", steps=2000, dt=0.01, every=20, snapshot_every=100,
     headline="mu_eff",
-    variants=[
-        Variant("reference", "preset", ["accuracy=reference"] + FREE_SOLVER),
-        Variant("balanced", "preset", ["accuracy=balanced"] + FREE_SOLVER),
-        Variant("fast", "preset", ["accuracy=fast"] + FREE_SOLVER),
+    variants=preset_variants(FREE_SOLVER) + [
         Variant("shipped (tolerance 1e-3, cap 100)", "scene", []),
         Variant("tolerance 1e-2", "solver.tolerance", ["solver.tolerance=1e-2"]),
         Variant("tolerance 1e-4, cap 300", "solver.tolerance", ["solver.tolerance=1e-4", "solver.max_iterations=300"]),
         Variant("criterion violation 1e-4", "solver.criterion",
                 ["solver.criterion=violation", "solver.violation_tolerance=1e-4"]),
-        Variant("dt x 2", "time.dt", [], 2.0),
-        Variant("dt / 2", "time.dt", [], 0.5),
+    ] + dt_variants(2.0, 0.5) + [
         Variant("bridge law table", "liquid.bridge_force", ["liquid.bridge_force=table"]),
         Variant("kappa 1", "liquid.kappa", ["liquid.kappa=1"]),
         Variant("kappa inf", "liquid.kappa", ["liquid.kappa=.inf"]),
@@ -116,30 +115,18 @@ SHEAR_CELL = SceneBench(
 IMBIBITION = SceneBench(
     name="imbibition_front", file="input/imbibition_front.yaml", steps=600, dt=20, every=20, snapshot_every=0,
     radius=1.01, fixed_grains=True, headline="front",
-    variants=[
-        Variant("reference", "preset", ["accuracy=reference"]),
-        Variant("balanced", "preset", ["accuracy=balanced"]),
-        Variant("fast", "preset", ["accuracy=fast"]),
+    variants=preset_variants([]) + [
         Variant("pressure tolerance 1e-6", "liquid.pressure_tolerance", ["liquid.pressure_tolerance=1e-6"]),
         Variant("pressure tolerance 1e-8", "liquid.pressure_tolerance", ["liquid.pressure_tolerance=1e-8"]),
         Variant("pressure tolerance 1e-10", "liquid.pressure_tolerance", ["liquid.pressure_tolerance=1e-10"]),
-        Variant("dt x 2", "time.dt", [], 2.0),
-        Variant("dt / 2", "time.dt", [], 0.5),
-    ])
+    ] + dt_variants(2.0, 0.5))
 
-# The trimer study of the funicular model: fixed grains, so no solver key matters; the presets govern nothing that
-# these scenes use (they set the bridge law themselves), and the time step sets how much liquid
-# condenses between two relaxations of the criteria.
+# The trimer study of the funicular model: fixed grains, so no solver key matters; the presets
+# govern nothing the scene uses (it sets its bridge law itself), and the time step sets how much
+# liquid condenses between two relaxations of the criteria.
 TRIMER = SceneBench(
     name="trimer", file="input/trimer.yaml", steps=1600, dt=1, every=1, snapshot_every=0, headline="v_form",
-    variants=[
-        Variant("reference", "preset", ["accuracy=reference"]),
-        Variant("balanced", "preset", ["accuracy=balanced"]),
-        Variant("fast", "preset", ["accuracy=fast"]),
-        Variant("dt x 2", "time.dt", [], 2.0),
-        Variant("dt / 2", "time.dt", [], 0.5),
-        Variant("dt / 4", "time.dt", [], 0.25),
-    ])
+    variants=preset_variants([]) + dt_variants(2.0, 0.5, 0.25))
 
 SCENES = {s.name: s for s in (DEPOSITION, SHEAR_CELL, IMBIBITION, TRIMER)}
 
