@@ -79,6 +79,12 @@ bool to_integer(const YAML::Node& n, long long& out) {
   return true;
 }
 
+// 007, -010 and +08, but not 0, 0x1f or 0.5
+bool has_leading_zero(const std::string& text) {
+  const std::size_t at = !text.empty() && (text[0] == '-' || text[0] == '+') ? 1 : 0;
+  return text.size() > at + 1 && text[at] == '0' && text[at + 1] >= '0' && text[at + 1] <= '9';
+}
+
 void check_bound(const Context& ctx, const std::string& key, const Parameter& p, const YAML::Node& n, double v) {
   bool ok = true;
   switch (p.bound) {
@@ -90,7 +96,10 @@ void check_bound(const Context& ctx, const std::string& key, const Parameter& p,
     case Bound::OpenZeroTwo: ok = v > 0 && v < 2; break;
     case Bound::AtLeastOne: ok = v >= 1; break;
   }
-  if (!ok) ctx.fail(key, "expected a " + describe(p.type) + " " + describe(p.bound) + ", got " + show(n));
+  if (ok) return;
+  const std::string what = describe(p.type);
+  const char* article = std::string("aeiou").find(what[0]) == std::string::npos ? "a " : "an ";
+  ctx.fail(key, "expected " + std::string(article) + what + " " + describe(p.bound) + ", got " + show(n));
 }
 
 void check_value(const Context& ctx, const std::string& key, const Parameter& p, const YAML::Node& n) {
@@ -104,6 +113,11 @@ void check_value(const Context& ctx, const std::string& key, const Parameter& p,
       check_bound(ctx, key, p, n, v);
       break;
     case ValueType::Integer:
+      // yaml-cpp (YAML 1.1) reads 010 as octal 8 and refuses 08; YAML 1.2 and Python read 10 and 8.
+      // Rather than pick one reading silently, a leading zero is refused (0x10 stays hexadecimal).
+      if (n.IsScalar() && !is_quoted(n) && has_leading_zero(n.Scalar()))
+        ctx.fail(key, "expected a whole number without a leading zero (YAML readers disagree on whether 010 is 8 "
+                      "or 10), got " + show(n));
       // A run of digits that does not fit a 64-bit count says so, rather than "not a whole number".
       if (!to_integer(n, k) && n.IsScalar() && !is_quoted(n) && !n.Scalar().empty() &&
           n.Scalar().find_first_not_of("0123456789") == std::string::npos)
@@ -481,7 +495,7 @@ std::vector<Phase> read_protocol(const Context& ctx, const YAML::Node& list, con
       const std::string key = until.begin()->first.as<std::string>();
       if (key == "steps") {
         long long n = 0;
-        if (!to_integer(until["steps"], n) || n < 1)
+        if (!to_integer(until["steps"], n) || n < 1 || has_leading_zero(until["steps"].Scalar()))
           ctx.fail(at + ".until.steps", "expected a whole number >= 1, got " + show(until["steps"]));
         end.kind = PhaseEnd::Kind::Steps;
         end.steps = std::uint64_t(n);
@@ -549,14 +563,14 @@ Scene build(const Context& ctx, YAML::Node root, const std::string& scene_dir) {
     s.source = Scene::Source::Generate;
     auto g = p["generate"];
     GenerateSpec& gs = s.generate;
-    gs.count = g["count"].as<std::uint64_t>();
+    gs.count = whole_number(g["count"]);
     check_memory(ctx, "particles.generate.count", double(gs.count));  // before the generator allocates
     gs.radius = g["radius"].as<double>();
     gs.radius_max = g["radius_max"] ? g["radius_max"].as<double>() : gs.radius;
     if (gs.radius_max < gs.radius) ctx.fail("particles.generate.radius_max", "must be >= particles.generate.radius");
     if (!g["radius_max"]) g["radius_max"] = YAML::Clone(g["radius"]);
     gs.solid_fraction = g["solid_fraction"] ? g["solid_fraction"].as<double>() : 0.0;
-    gs.seed = g["seed"].as<std::uint64_t>();
+    gs.seed = whole_number(g["seed"]);
     if (!g["region_min"]) g["region_min"] = YAML::Clone(d["min"]);
     if (!g["region_max"]) g["region_max"] = YAML::Clone(d["max"]);
     gs.region_min = vec(g["region_min"]);
@@ -663,13 +677,13 @@ Scene build(const Context& ctx, YAML::Node root, const std::string& scene_dir) {
 
   const auto& sv = root["solver"];
   s.solver.tolerance = sv["tolerance"].as<double>();
-  s.solver.max_iterations = sv["max_iterations"].as<std::uint64_t>();
-  s.solver.seed = sv["seed"].as<std::uint64_t>();
-  s.solver.block_size = sv["block_size"].as<std::uint64_t>();
+  s.solver.max_iterations = whole_number(sv["max_iterations"]);
+  s.solver.seed = whole_number(sv["seed"]);
+  s.solver.block_size = whole_number(sv["block_size"]);
   s.solver.criterion = sv["criterion"].as<std::string>() == "violation" ? SolverSpec::Criterion::Violation
                                                                        : SolverSpec::Criterion::ImpulseChange;
   s.solver.violation_tolerance = sv["violation_tolerance"].as<double>();
-  s.solver.check_every = sv["check_every"].as<std::uint64_t>();
+  s.solver.check_every = whole_number(sv["check_every"]);
   s.solver.method = sv["method"].as<std::string>();
   s.solver.relaxation = sv["relaxation"].as<double>();
   s.solver.warm_start = sv["warm_start"].as<bool>();
@@ -678,7 +692,7 @@ Scene build(const Context& ctx, YAML::Node root, const std::string& scene_dir) {
   s.dt = t["dt"].as<double>();
   if (bool(t["steps"]) == bool(t["end"])) ctx.fail("time", "expected exactly one of steps, end");
   if (t["steps"]) {
-    s.steps = t["steps"].as<std::uint64_t>();
+    s.steps = whole_number(t["steps"]);
   } else {
     const double n = std::round(t["end"].as<double>() / s.dt);
     if (n < 1) ctx.fail("time.end", "must be at least one time step");
@@ -694,11 +708,11 @@ Scene build(const Context& ctx, YAML::Node root, const std::string& scene_dir) {
   s.max_step_displacement = t["max_step_displacement"].as<double>();
   s.accuracy = root["accuracy"].as<std::string>();
   const auto& o = root["output"];
-  s.output.every = o["every"].as<std::uint64_t>();
-  s.output.snapshot_every = o["snapshot_every"].as<std::uint64_t>();
-  s.output.checkpoint_every = o["checkpoint_every"].as<std::uint64_t>();
+  s.output.every = whole_number(o["every"]);
+  s.output.snapshot_every = whole_number(o["snapshot_every"]);
+  s.output.checkpoint_every = whole_number(o["checkpoint_every"]);
   s.imbalance_threshold = root["parallel"]["imbalance_threshold"].as<double>();
-  s.rebalance_every = root["parallel"]["rebalance_every"].as<std::uint64_t>();
+  s.rebalance_every = whole_number(root["parallel"]["rebalance_every"]);
   s.skin = root["parallel"]["skin"].as<double>();
   s.all_to_all = root["parallel"]["exchange"].as<std::string>() == "all_to_all";
   auto lq = root["liquid"];
@@ -859,6 +873,16 @@ Scene load_scene(const std::string& file, const std::vector<std::string>& overri
   std::stringstream buf;
   buf << in.rdbuf();
   return parse_scene(buf.str(), file, overrides);
+}
+
+std::uint64_t whole_number(const YAML::Node& n) {
+  long long k = 0;
+  if (!to_integer(n, k) || k < 0) {
+    const YAML::Mark at = n.Mark();
+    throw InputError("line " + std::to_string(at.line + 1) + ", column " + std::to_string(at.column + 1) +
+                     ": expected a whole number >= 0, got " + show(n));
+  }
+  return static_cast<std::uint64_t>(k);
 }
 
 double default_number(const std::string& key) {

@@ -11,6 +11,10 @@
 namespace wetcd::fuzz {
 
 void start_mpi() {
+  // Open MPI catches SIGABRT, SIGBUS, SIGFPE and SIGSEGV for its own backtrace, and libFuzzer does not
+  // replace a handler that is already there: an uncaught exception then ended the run with no crash
+  // file. An empty opal_signal list leaves the signals to libFuzzer (a setting in the environment wins).
+  setenv("OMPI_MCA_opal_signal", "", 0);
   // Never finalised: libFuzzer ends the process from inside its loop.
   static parallel::MpiScope* const scope = new parallel::MpiScope();
   (void)scope;

@@ -441,6 +441,15 @@ CASES = [
          expect=["'time.end'", "1e+302 steps, more than 2^63 - 1"]),
     Case("set_steps_beyond_2_63", args=["--set", "time.steps=18446744073709551616"],
          expect=["'time.steps'", "at most 2^63 - 1"]),
+    # yaml-cpp reads 010 as octal 8, YAML 1.2 as 10: a leading zero is refused rather than read one way
+    Case("integer_leading_zero", args=["--set", "output.every=010"],
+         expect=["'output.every'", "without a leading zero", "got '010'"]),
+    Case("integer_leading_zero_not_octal", args=["--set", "solver.seed=08"],
+         expect=["'solver.seed'", "without a leading zero", "got '08'"]),
+    Case("protocol_steps_leading_zero", args=["--set", "protocol=[{until: {steps: 010}}]"],
+         expect=["'protocol.0.until.steps'", "got '010'"]),
+    Case("integer_minus_zero_below_one", args=["--set", "output.every=-0"],
+         expect=["'output.every'", "expected an integer >= 1, got '-0'"]),
     Case("unknown_option", args=["--frobnicate"], names_scene=False, expect=["--frobnicate"]),
     Case("second_scene_argument", args=["other.yaml"], names_scene=False, expect=["other.yaml"]),
 ]

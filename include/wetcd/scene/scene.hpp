@@ -181,5 +181,8 @@ Scene phase_scene(const Scene& base, std::size_t phase);
 // The table's default of a key that has one, as a number (tests and tools that build a
 // kernel's parameters without a scene).
 double default_number(const std::string& key);
+// The value of an Integer key that the key table has checked, parsed the way the check parsed it
+// (yaml-cpp's own unsigned conversion refuses '-0', which the check accepts as 0: found by fuzzing).
+std::uint64_t whole_number(const YAML::Node& n);
 
 }  // namespace wetcd::scene

@@ -45,7 +45,7 @@ void read_funicular_keys(const scene::LiquidKeys& keys, scene::LiquidSpec& L) {
   L.epsilon = lq["epsilon"].as<double>();
   L.film_conductance = lq["film_conductance"].as<double>();
   L.bridge_gap = lq["bridge_gap"].as<double>();
-  L.max_criteria_events = lq["max_criteria_events"].as<std::uint64_t>();
+  L.max_criteria_events = scene::whole_number(lq["max_criteria_events"]);
   // the pendular block's keys, read before (MPI: see check_bridge_table_covers)
   if (keys.active && parallel::Communicator::mpi_ready()) check_bridge_table_covers(keys, L);
   L.source = scene::LiquidSpec::Source::None;
