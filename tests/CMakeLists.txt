@@ -18,6 +18,11 @@ add_test(NAME fuzz_short COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh WORK
 # COST: its build (about 200 s of CPU) is best started early, beside the long scene tests.
 set_tests_properties(fuzz_short PROPERTIES LABELS fuzz TIMEOUT 900 ENVIRONMENT "JOBS=2" COST 300)
 
+# LD_PRELOAD write faults (a disk filled by another process, a failing disk) for the full-disk tests.
+add_library(wetcd_write_faults MODULE ${CMAKE_CURRENT_SOURCE_DIR}/support/write_faults.c)
+target_link_libraries(wetcd_write_faults PRIVATE ${CMAKE_DL_LIBS})
+set_target_properties(wetcd_write_faults PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
 # Scene-level and postproc tests in Python (pytest), against the built executable.
 set(WETCD_VENV_PYTHON ${PROJECT_SOURCE_DIR}/.venv/bin/python)
 add_test(NAME python_setup COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/setup_venv.sh
@@ -33,7 +38,7 @@ foreach(test_file ${SCENE_TESTS})
   add_test(NAME scenes.${test_name} COMMAND ${WETCD_VENV_PYTHON} -m pytest -q ${test_file}
            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
   set_tests_properties(scenes.${test_name} PROPERTIES FIXTURES_REQUIRED venv LABELS scenes
-                       ENVIRONMENT "WETCD_EXE=$<TARGET_FILE:wetcd>;WETCD_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+                       ENVIRONMENT "WETCD_EXE=$<TARGET_FILE:wetcd>;WETCD_SOURCE_DIR=${PROJECT_SOURCE_DIR};WETCD_WRITE_FAULTS=$<TARGET_FILE:wetcd_write_faults>")
 endforeach()
 # The 5000-grain deposition on 1, 2 and 3 ranks takes 5 to 13 minutes alone. Its 3-rank run
 # oversubscribes the two cores, and beside the other scene tests it passed the 1500 s limit of

@@ -1,5 +1,6 @@
 // The wetcd executable: parse the command line, build the simulation, run it.
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <memory>
@@ -13,6 +14,7 @@
 #include "wetcd/app/petsc_session.hpp"
 #include "wetcd/app/simulation.hpp"
 #include "wetcd/core/errors.hpp"
+#include "wetcd/io/hdf5_handle.hpp"
 #include "wetcd/liquid/pressure/pressure_model.hpp"
 #include "wetcd/parallel/communicator.hpp"
 #include "wetcd/parallel/mpi_scope.hpp"
@@ -169,6 +171,13 @@ int main(int argc, char** argv) {
   } catch (const wetcd::RuntimeFailure& e) {
     if (rank == 0) std::fprintf(stderr, "wetcd: runtime failure: %s\n", e.what());
     code = wetcd::kRuntimeFailure;
+  }
+  // A file whose write failed (a disk that filled during the write) is left open by HDF5, and HDF5
+  // 1.10 crashes finalising it in MPI_Finalize: exit 139 instead of this code. Everything of ours
+  // is closed and the message printed, so the process ends here, without finalising MPI.
+  if (wetcd::io::hdf5_file_abandoned()) {
+    std::fflush(nullptr);
+    std::_Exit(code);
   }
   return code;
 }

@@ -4,6 +4,8 @@
 #include "wetcd/parallel/mpi_io.hpp"
 
 #include <algorithm>
+#include <atomic>
+#include <exception>
 #include <cerrno>
 #include <cstring>
 
@@ -155,7 +157,7 @@ RowRange distribute_rows(const parallel::Communicator& comm, std::uint64_t local
 // ---- file ---------------------------------------------------------------------------------
 
 Hdf5File::Hdf5File(const std::string& path, const parallel::Communicator& comm, Mode mode)
-    : path_(path), comm_(comm) {
+    : path_(path), comm_(comm), mode_(mode), exceptions_at_open_(std::uncaught_exceptions()) {
   // Errors are reported through exceptions; the library's own stack dump would only be noise.
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   PropertyListHandle access{H5Pcreate(H5P_FILE_ACCESS)};
@@ -174,6 +176,19 @@ Hdf5File::Hdf5File(const std::string& path, const parallel::Communicator& comm, 
     raise(path_, "", "cannot set up collective transfers");
 }
 
+namespace {
+std::atomic<bool> g_file_abandoned{false};
+}  // namespace
+
+bool hdf5_file_abandoned() { return g_file_abandoned.load(); }
+
+Hdf5File::~Hdf5File() {
+  if (mode_ == Mode::CreateTruncate && file_.valid() && std::uncaught_exceptions() > exceptions_at_open_) {
+    (void)file_.abandon();
+    g_file_abandoned = true;
+  }
+}
+
 void Hdf5File::fail(const std::string& object, const std::string& problem) const {
   raise(path_, object, problem);
 }
@@ -183,6 +198,7 @@ void Hdf5File::close() {
   errno = 0;
   if (!file_.close()) {
     const int cause = errno;
+    g_file_abandoned = mode_ == Mode::CreateTruncate;  // HDF5 keeps it and crashes on it at MPI_Finalize
     fail("", std::string("cannot finish the file (flush or close failed)") +
                  (cause != 0 ? std::string(": ") + std::strerror(cause) : ""));
   }

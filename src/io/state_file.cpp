@@ -205,14 +205,16 @@ void write_datasets(DatasetWriter& file, const StateRecord& s, bool film_in_file
 }
 
 // HDF5 1.10 cannot survive a write that fails for want of space: the file it fails to close
-// stays registered, freed, and the library's clean-up at MPI finalisation crashes on it. So the
-// room is checked on disk first: posix_fallocate of the temporary proves the file's size is free
-// (a full disk or a file-size limit is then an error before HDF5 writes a byte). It does not hold
-// the room: the HDF5 create truncates the temporary, so a disk that another process fills in
-// between can still fail the write (docs/VALIDATION.md, "Full disks").
-// Collective; throws AtomicWriteError (removing the temporary) when the room is not there.
-void reserve_room(const std::string& path, const std::string& temporary, const StateRecord& s,
-                  bool film_in_file, bool glue_in_file, const parallel::Communicator& comm) {
+// stays registered, and the library crashes on it (H5Fclose, or its clean-up at MPI_Finalize;
+// see hdf5_file_abandoned). So the room is claimed on disk first: posix_fallocate of the
+// temporary proves the file's size is free (a full disk or a file-size limit is then an error
+// before HDF5 writes a byte). The HDF5 create truncates the temporary, which gives the room back;
+// hold_room takes it again, without changing the file's size, before any data is written, so
+// that another process filling the disk meanwhile cannot fail the writes (docs/VALIDATION.md,
+// "Full disks"). Collective; throws AtomicWriteError (removing the temporary) when the room is
+// not there. Returns the bytes claimed.
+std::uint64_t reserve_room(const std::string& path, const std::string& temporary, const StateRecord& s,
+                           bool film_in_file, bool glue_in_file, const parallel::Communicator& comm) {
   DatasetWriter count(nullptr, comm);
   write_datasets(count, s, film_in_file, glue_in_file);
   // The metadata of a state file: 13.8 kB for a dry scene of 2 grains; 64 KiB and 1 % cover it.
@@ -231,6 +233,35 @@ void reserve_room(const std::string& path, const std::string& temporary, const S
   }
   comm.broadcast(problem);
   if (!problem.empty()) throw AtomicWriteError(path, problem);
+  return bytes;
+}
+
+// Collective, once the HDF5 file exists: the blocks of its first `bytes` are allocated again
+// (FALLOC_FL_KEEP_SIZE: the size HDF5 sees stays what it wrote). A file system without fallocate
+// (EOPNOTSUPP) keeps the claim's check alone.
+void hold_room(const std::string& path, const std::string& temporary, std::uint64_t bytes,
+               const parallel::Communicator& comm) {
+  std::string problem;
+  if (comm.rank() == 0) {
+    const int fd = ::open(temporary.c_str(), O_WRONLY | O_CLOEXEC);
+    const int cause = fd < 0 ? errno : ::fallocate(fd, FALLOC_FL_KEEP_SIZE, 0, off_t(bytes)) == 0 ? 0 : errno;
+    if (fd >= 0) ::close(fd);
+    if (cause != 0 && cause != EOPNOTSUPP)
+      problem = "cannot hold " + std::to_string(bytes) + " bytes for " + temporary + ": " + std::strerror(cause);
+  }
+  comm.broadcast(problem);
+  if (!problem.empty()) throw AtomicWriteError(path, problem);
+}
+
+// Rank 0, after the close: what the hold allocated beyond the file's end is given back (a
+// truncation to its own size frees the blocks past it).
+void release_unused_room(const std::string& temporary, const parallel::Communicator& comm) {
+  if (comm.rank() != 0) return;
+  std::error_code error;
+  const auto size = fs::file_size(temporary, error);
+  if (!error && ::truncate(temporary.c_str(), off_t(size)) != 0) {
+    // the file is whole; only its unused tail stays allocated
+  }
 }
 
 void write_root_attributes(Hdf5File& file, const StateRecord& s, const std::string& kind) {
@@ -510,15 +541,17 @@ void write_state_file(const std::string& path, const StateRecord& s,
 
   // Only once every rank has closed its view of the file may it appear under its final name.
   try {
-    reserve_room(path, temporary_path(path), s, has_film, has_glue, comm);
+    const std::uint64_t room = reserve_room(path, temporary_path(path), s, has_film, has_glue, comm);
     replace_atomically(path, comm, [&](const std::string& temporary) {
       Hdf5File file(temporary, comm, Hdf5File::Mode::CreateTruncate);
+      hold_room(path, temporary, room, comm);
       write_root_attributes(file, s, kind);
       DatasetWriter writer(&file, comm);
       write_datasets(writer, s, has_film, has_glue);
       // Last, so that a reader finding it knows every dataset before it was written.
       file.write_attribute<std::uint32_t>("/", "complete", kComplete);
       file.close();
+      release_unused_room(temporary, comm);
     });
   } catch (const Hdf5Error& e) {
     throw RuntimeFailure("cannot write " + kind + " " + path + ": " + e.what());

@@ -152,6 +152,94 @@ def test_full_disk_in_the_series_stops_every_rank_with_whole_rows(ranks, mounts,
     assert [int(l.split(",")[0]) for l in lines[1:]] == list(range(stopped))  # the failed row cut back
 
 
+# --------------------------------------------------------------------------------------------
+# A disk that fills, or fails, while a checkpoint is being written (tests/support/write_faults.c,
+# loaded with LD_PRELOAD): the first write to checkpoint_00000008.h5.tmp meets the fault.
+
+FAULT_SCENE = SCENE.replace("steps: 400", "steps: 12").replace("snapshot_every: 1", "snapshot_every: 0")
+
+
+@pytest.fixture
+def write_faults(repo_root):
+    built = os.environ.get("WETCD_WRITE_FAULTS") or str(repo_root / "build" / "libwetcd_write_faults.so")
+    if not Path(built).is_file():
+        pytest.fail(f"the write-fault library is not built at {built} (cmake --build build)")
+    return built
+
+
+def run_with_fault(wetcd_exe, write_faults, ranks, scene, out, fault, extra=()):
+    env = dict(os.environ, LD_PRELOAD=write_faults, WETCD_WRITE_FAULT=fault,
+               WETCD_WRITE_FAULT_FILE="checkpoint_00000008.h5.tmp")
+    command = [str(wetcd_exe), "run", str(scene), "--output", str(out), *extra]
+    if ranks > 1:
+        exports = [a for name in ("LD_PRELOAD", "WETCD_WRITE_FAULT", "WETCD_WRITE_FAULT_FILE") for a in ("-x", name)]
+        command = ["mpirun", "--allow-run-as-root", "--oversubscribe", "-n", str(ranks), *exports, *command]
+    return subprocess.run(command, capture_output=True, text=True, timeout=120, stdin=subprocess.DEVNULL, env=env)
+
+
+def assert_restarts_as_the_run_with_room(checkpoint, scene, tmp_path, run_wetcd):
+    rc, _, err = run_wetcd(["run", scene, "--output", tmp_path / "room", "--restart", checkpoint])
+    assert rc == 0, err
+    rc, _, err = run_wetcd(["run", scene, "--output", tmp_path / "whole"])
+    assert rc == 0, err
+    with h5py.File(tmp_path / "room" / "checkpoint_00000012.h5") as a, \
+            h5py.File(tmp_path / "whole" / "checkpoint_00000012.h5") as b:
+        assert np.array_equal(a["particles/position"][()], b["particles/position"][()])
+        assert np.array_equal(a["particles/velocity"][()], b["particles/velocity"][()])
+
+
+@pytest.mark.parametrize("ranks", [1, 2])
+def test_a_disk_filled_during_a_checkpoint_write_does_not_fail_it(ranks, mounts, tmp_path, wetcd_exe,
+                                                                  write_faults, run_wetcd):
+    # Another process takes every free byte at the checkpoint's first write: the room held for the
+    # file (fallocate after the HDF5 create) is enough, the checkpoint completes, and the run stops
+    # cleanly at the next file's claim. Before the hold this write failed inside HDF5, and the
+    # process crashed in MPI_Finalize (exit 139).
+    if ranks > 1 and shutil.which("mpirun") is None:
+        pytest.skip("mpirun not installed")
+    scene = write_scene(tmp_path, FAULT_SCENE)
+    disk = mounts(tmp_path / "disk", "size=400k")
+    out = disk / "out"
+    proc = run_with_fault(wetcd_exe, write_faults, ranks, scene, out, f"fill {disk}/filler")
+    assert proc.returncode == 2, (proc.returncode, proc.stdout, proc.stderr)
+    # the filler took what was free at that write (about 250 of the 400 kB): the disk then had only
+    # the held room left, and it still has less than the next file's claim of 64 kB and more
+    assert (disk / "filler").stat().st_size > 200_000
+    assert os.statvfs(disk).f_bavail * os.statvfs(disk).f_frsize < 65536
+    assert (f"wetcd: runtime failure: cannot write snapshot {out}/snap_00000012.h5: cannot reserve "
+            in proc.stderr), proc.stderr
+    assert "stopped at step 12; the newest complete checkpoint is " in proc.stderr, proc.stderr
+    checkpoint = newest_checkpoint_named(proc.stderr)
+    assert checkpoint == out / "checkpoint_00000008.h5"
+    assert_whole_output(out)
+    # what the hold allocated past the file's end was given back
+    assert checkpoint.stat().st_blocks * 512 < checkpoint.stat().st_size + 4096
+    assert_restarts_as_the_run_with_room(checkpoint, scene, tmp_path, run_wetcd)
+
+
+@pytest.mark.parametrize("ranks", [1, 2])
+def test_a_failing_disk_during_a_checkpoint_write_is_exit_2_not_a_crash(ranks, tmp_path, wetcd_exe, write_faults,
+                                                                        run_wetcd):
+    # Every write to the checkpoint's file fails (EIO): the run stops with exit 2 and the previous
+    # checkpoint named. HDF5 1.10 crashes closing such a file (in H5Fclose or at MPI_Finalize: exit
+    # 139 before), so wetcd gives the file up and ends without finalising MPI.
+    if ranks > 1 and shutil.which("mpirun") is None:
+        pytest.skip("mpirun not installed")
+    scene = write_scene(tmp_path, FAULT_SCENE)
+    out = tmp_path / "out"
+    proc = run_with_fault(wetcd_exe, write_faults, ranks, scene, out, "eio")
+    assert proc.returncode == 2, (proc.returncode, proc.stdout, proc.stderr)
+    message = (f"wetcd: runtime failure: cannot write checkpoint {out}/checkpoint_00000008.h5: "
+               f"{out}/checkpoint_00000008.h5.tmp: ")
+    assert message in proc.stderr and "Input/output error" in proc.stderr, proc.stderr
+    assert "stopped at step 8; the newest complete checkpoint is " in proc.stderr, proc.stderr
+    assert proc.stderr.count("wetcd: runtime failure") == 1, proc.stderr
+    checkpoint = newest_checkpoint_named(proc.stderr)
+    assert checkpoint == out / "checkpoint_00000004.h5"
+    assert_whole_output(out)
+    assert_restarts_as_the_run_with_room(checkpoint, scene, tmp_path, run_wetcd)
+
+
 def assert_refused_before_anything_runs(rc, stdout, err, message):
     assert rc == 1, (rc, stdout, err)
     assert err == f"wetcd: error: {message}\n", err

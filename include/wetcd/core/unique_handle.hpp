@@ -39,6 +39,8 @@ class UniqueHandle {
   void reset() {
     if (valid()) Traits::release(std::exchange(handle_, Traits::empty));
   }
+  // Gives the handle up without releasing it (a handle whose release would fail or crash).
+  handle_type abandon() { return std::exchange(handle_, Traits::empty); }
   // For the create calls that write the handle through a pointer (MatCreate(comm, h.out())):
   // what was held is released first.
   handle_type* out() {

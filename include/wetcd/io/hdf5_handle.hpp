@@ -82,13 +82,20 @@ struct DatasetShape {
   std::uint64_t columns = 1;  // second dimension, 1 for 1-D datasets
 };
 
+// True once this process gave up a file it was writing without closing it (see ~Hdf5File). HDF5
+// 1.10 crashes (SIGSEGV in H5F__close_cb at MPI_Finalize) on a file whose writes failed, whether
+// H5Fclose was called on it or not; such a process must end without finalising MPI (main.cpp).
+bool hdf5_file_abandoned();
+
 // An HDF5 file opened collectively on a communicator with the MPI-IO driver.
 class Hdf5File {
  public:
   enum class Mode { CreateTruncate, ReadOnly };
 
   Hdf5File(const std::string& path, const parallel::Communicator& comm, Mode mode);
-  ~Hdf5File() = default;  // members close in reverse order; close() reports failures instead
+  // A file being written that is destroyed by an exception (a write failed) is abandoned, not
+  // closed: closing would crash if the failure was the disk's.
+  ~Hdf5File();
   Hdf5File(Hdf5File&&) noexcept = default;
   Hdf5File& operator=(Hdf5File&&) noexcept = default;
 
@@ -152,6 +159,8 @@ class Hdf5File {
   FileHandle file_;
   PropertyListHandle collective_transfer_;  // dataset transfer list: H5FD_MPIO_COLLECTIVE
   mutable std::uint64_t bytes_read_ = 0;
+  Mode mode_ = Mode::ReadOnly;
+  int exceptions_at_open_ = 0;  // std::uncaught_exceptions() when the file was opened
 };
 
 }  // namespace wetcd::io
