@@ -5,9 +5,9 @@
 
 #include <algorithm>
 #include <atomic>
-#include <exception>
 #include <cerrno>
 #include <cstring>
+#include <exception>
 
 namespace wetcd::io {
 
@@ -198,7 +198,7 @@ void Hdf5File::close() {
   errno = 0;
   if (!file_.close()) {
     const int cause = errno;
-    g_file_abandoned = mode_ == Mode::CreateTruncate;  // HDF5 keeps it and crashes on it at MPI_Finalize
+    if (mode_ == Mode::CreateTruncate) g_file_abandoned = true;  // HDF5 keeps it, and crashes on it at MPI_Finalize
     fail("", std::string("cannot finish the file (flush or close failed)") +
                  (cause != 0 ? std::string(": ") + std::strerror(cause) : ""));
   }
