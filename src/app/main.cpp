@@ -173,7 +173,7 @@ int main(int argc, char** argv) {
     code = wetcd::kRuntimeFailure;
   }
   // A file whose write failed (a failing disk, or one that filled before the file's room was held)
-  // is left open by HDF5, and HDF5 1.10 crashes finalising it in MPI_Finalize: exit 139 instead of
+  // is left open by HDF5, and HDF5 1.10 crashes finalising it at MPI finalisation: exit 139 instead of
   // this code. Everything of ours
   // is closed and the message printed, so the process ends here, without finalising MPI.
   if (wetcd::io::hdf5_file_abandoned()) {

@@ -198,7 +198,7 @@ void Hdf5File::close() {
   errno = 0;
   if (!file_.close()) {
     const int cause = errno;
-    if (mode_ == Mode::CreateTruncate) g_file_abandoned = true;  // HDF5 keeps it, and crashes on it at MPI_Finalize
+    if (mode_ == Mode::CreateTruncate) g_file_abandoned = true;  // HDF5 keeps it, and crashes on it at MPI finalisation
     fail("", std::string("cannot finish the file (flush or close failed)") +
                  (cause != 0 ? std::string(": ") + std::strerror(cause) : ""));
   }

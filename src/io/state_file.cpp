@@ -205,7 +205,7 @@ void write_datasets(DatasetWriter& file, const StateRecord& s, bool film_in_file
 }
 
 // HDF5 1.10 cannot survive a write that fails for want of space: the file it fails to close
-// stays registered, and the library crashes on it (H5Fclose, or its clean-up at MPI_Finalize;
+// stays registered, and the library crashes on it (H5Fclose, or its clean-up at MPI finalisation;
 // see hdf5_file_abandoned). So the room is claimed on disk first: posix_fallocate of the
 // temporary proves the file's size is free (a full disk or a file-size limit is then an error
 // before HDF5 writes a byte). The HDF5 create truncates the temporary, which gives the room back;

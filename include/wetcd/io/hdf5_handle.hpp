@@ -83,7 +83,7 @@ struct DatasetShape {
 };
 
 // True once this process gave up a file it was writing without closing it (see ~Hdf5File). HDF5
-// 1.10 crashes (SIGSEGV in H5F__close_cb at MPI_Finalize) on a file whose writes failed, whether
+// 1.10 crashes (SIGSEGV in H5F__close_cb at MPI finalisation) on a file whose writes failed, whether
 // H5Fclose was called on it or not; such a process must end without finalising MPI (main.cpp).
 bool hdf5_file_abandoned();
 
