@@ -54,7 +54,10 @@ KILLS = 10  # per rank count: 20 in all
 # MPI-IO). The kill comes at a random moment up to WRITE_S after the temporary appeared, so that
 # most kills land inside the write.
 WRITE_S = {1: 0.006, 2: 0.02}
-STEPS = {1: 40, 2: 40}
+# On an idle machine a 2-rank write can begin and end between two looks of the poller, which then
+# waits for the next one: the chain of 10 kills reached step 40 before its last kill (CI of
+# 2026-12-21, and 3 of 3 runs here when idle), so two ranks get more steps.
+STEPS = {1: 40, 2: 80}
 CHECKPOINT = re.compile(r"^checkpoint_(\d{8})\.h5$")
 
 
