@@ -213,6 +213,24 @@ void write_datasets(DatasetWriter& file, const StateRecord& s, bool film_in_file
 // that another process filling the disk meanwhile cannot fail the writes (docs/VALIDATION.md,
 // "Full disks"). Collective; throws AtomicWriteError (removing the temporary) when the room is
 // not there. Returns the bytes claimed.
+// Rank 0: allocates the first `bytes` of the temporary; an empty string, or what went wrong.
+// Claim: creates (truncates) the file and sets its size (posix_fallocate, which also meets a
+// file-size limit). Hold: the file exists and keeps its size (FALLOC_FL_KEEP_SIZE); a file system
+// without fallocate (EOPNOTSUPP) keeps the claim's check alone.
+enum class Room { Claim, Hold };
+std::string allocate_room(const std::string& temporary, std::uint64_t bytes, Room how) {
+  const int fd = how == Room::Claim ? ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644)
+                                    : ::open(temporary.c_str(), O_WRONLY | O_CLOEXEC);
+  int cause = fd < 0 ? errno : 0;
+  if (fd >= 0 && how == Room::Claim) cause = ::posix_fallocate(fd, 0, off_t(bytes));
+  if (fd >= 0 && how == Room::Hold && ::fallocate(fd, FALLOC_FL_KEEP_SIZE, 0, off_t(bytes)) != 0)
+    cause = errno == EOPNOTSUPP ? 0 : errno;
+  if (fd >= 0) ::close(fd);
+  if (cause == 0) return "";
+  return std::string(how == Room::Claim ? "cannot reserve " : "cannot hold ") + std::to_string(bytes) +
+         " bytes for " + temporary + ": " + std::strerror(cause);
+}
+
 std::uint64_t reserve_room(const std::string& path, const std::string& temporary, const StateRecord& s,
                            bool film_in_file, bool glue_in_file, const parallel::Communicator& comm) {
   DatasetWriter count(nullptr, comm);
@@ -220,35 +238,21 @@ std::uint64_t reserve_room(const std::string& path, const std::string& temporary
   // The metadata of a state file: 13.8 kB for a dry scene of 2 grains; 64 KiB and 1 % cover it.
   const std::uint64_t data = comm.sum(count.bytes());
   const std::uint64_t bytes = data + data / 100 + 65536;
-  std::string problem;
-  if (comm.rank() == 0) {
-    const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-    int cause = fd < 0 ? errno : ::posix_fallocate(fd, 0, off_t(bytes));
-    if (fd >= 0) ::close(fd);
-    if (cause != 0) {
-      problem = "cannot reserve " + std::to_string(bytes) + " bytes for " + temporary + ": " + std::strerror(cause);
-      std::error_code ignored;
-      fs::remove(temporary, ignored);
-    }
+  std::string problem = comm.rank() == 0 ? allocate_room(temporary, bytes, Room::Claim) : "";
+  if (!problem.empty()) {
+    std::error_code ignored;
+    fs::remove(temporary, ignored);
   }
   comm.broadcast(problem);
   if (!problem.empty()) throw AtomicWriteError(path, problem);
   return bytes;
 }
 
-// Collective, once the HDF5 file exists: the blocks of its first `bytes` are allocated again
-// (FALLOC_FL_KEEP_SIZE: the size HDF5 sees stays what it wrote). A file system without fallocate
-// (EOPNOTSUPP) keeps the claim's check alone.
+// Collective, once the HDF5 file exists: the blocks of its first `bytes` are allocated again,
+// the size HDF5 sees staying what it wrote.
 void hold_room(const std::string& path, const std::string& temporary, std::uint64_t bytes,
                const parallel::Communicator& comm) {
-  std::string problem;
-  if (comm.rank() == 0) {
-    const int fd = ::open(temporary.c_str(), O_WRONLY | O_CLOEXEC);
-    const int cause = fd < 0 ? errno : ::fallocate(fd, FALLOC_FL_KEEP_SIZE, 0, off_t(bytes)) == 0 ? 0 : errno;
-    if (fd >= 0) ::close(fd);
-    if (cause != 0 && cause != EOPNOTSUPP)
-      problem = "cannot hold " + std::to_string(bytes) + " bytes for " + temporary + ": " + std::strerror(cause);
-  }
+  std::string problem = comm.rank() == 0 ? allocate_room(temporary, bytes, Room::Hold) : "";
   comm.broadcast(problem);
   if (!problem.empty()) throw AtomicWriteError(path, problem);
 }
