@@ -119,6 +119,9 @@ IMBIBITION = SceneBench(
         Variant("pressure tolerance 1e-6", "liquid.pressure_tolerance", ["liquid.pressure_tolerance=1e-6"]),
         Variant("pressure tolerance 1e-8", "liquid.pressure_tolerance", ["liquid.pressure_tolerance=1e-8"]),
         Variant("pressure tolerance 1e-10", "liquid.pressure_tolerance", ["liquid.pressure_tolerance=1e-10"]),
+        Variant("substep fill 1", "liquid.substep_fill", ["liquid.substep_fill=1"]),
+        Variant("substep fill 0.125", "liquid.substep_fill", ["liquid.substep_fill=0.125"]),
+        Variant("substep fill 0.03125", "liquid.substep_fill", ["liquid.substep_fill=0.03125"]),
     ] + dt_variants(2.0, 0.5))
 
 # The trimer study of the funicular model: fixed grains, so no solver key matters; the presets

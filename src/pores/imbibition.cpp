@@ -18,7 +18,6 @@ namespace {
 constexpr double kHuge = 1e300;
 constexpr double kInfinite = std::numeric_limits<double>::infinity();
 constexpr double kShortThroat = 0.05;        // l_ij below this fraction of the centroid path: degenerate
-constexpr double kMaxContentChange = 0.25;  // per substep, of a cell's pore volume
 // A pore that has just become full goes back to filling only once its content has fallen 2 % of
 // its pore volume below full (without it, round-off-sized losses toggle it every substep).
 constexpr double kRefillMargin = 0.02;
@@ -656,8 +655,8 @@ void PressureImbibition::step(double dt) {
   report_.pressure_solves = 0;
   report_.substeps = 0;
   try {
-    // Substeps: a substep in which some cell would gain or lose more than a quarter of its pore
-    // volume is shortened (the menisci's capacitance is linearised, and fills and drains are
+    // Substeps: a substep in which some cell would gain or lose more than par_.substep_fill of
+    // its pore volume is shortened (the menisci's capacitance is linearised, and fills and drains are
     // checked between substeps), down to dt / 2^12. The fluxes scale about with the substep, so
     // the next try is sized from the change it would make; after an accepted substep the next
     // one may grow again by up to 2.
@@ -679,8 +678,8 @@ void PressureImbibition::step(double dt) {
       for (;;) {
         solve_pressures(h);
         worst = compute_fluxes(h);
-        if (worst <= kMaxContentChange || h <= h_min) break;
-        h = std::max(h_min, h * std::clamp(0.9 * kMaxContentChange / worst, 1.0 / 16, 0.5));
+        if (worst <= par_.substep_fill || h <= h_min) break;
+        h = std::max(h_min, h * std::clamp(0.9 * par_.substep_fill / worst, 1.0 / 16, 0.5));
         pressure_ = pressure_start_;
       }
       move_fluxes();
@@ -688,7 +687,7 @@ void PressureImbibition::step(double dt) {
       fronts_current = true;
       left = h == left ? 0.0 : left - h;
       ++report_.substeps;
-      h *= worst > 0 ? std::clamp(0.9 * kMaxContentChange / worst, 1.0, 2.0) : 2.0;
+      h *= worst > 0 ? std::clamp(0.9 * par_.substep_fill / worst, 1.0, 2.0) : 2.0;
     }
   } catch (const InputError& e) {  // a geometry routine refusing a state the model reached
     throw RuntimeFailure(std::string("pressure model: ") + e.what());

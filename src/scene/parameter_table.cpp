@@ -229,6 +229,10 @@ const std::vector<PresetValues>& accuracy_presets() {
        "fast: pressures to about cond(A) 1e-8 (fluxes move liquid between cells conservatively whatever the "
        "residual); reference: the default already lies near the residual's round-off floor on ill-conditioned "
        "networks (docs/PRESSURE_SOLVER.md), tighter could fail to converge"},
+      {"liquid.substep_fill", "1", "0.0625",
+       "pressure model. On the imbibition front (300 steps) the liquid volume at a fill of 0.125, 0.25 and 1 a "
+       "substep is 1.2, 4.5 and 4.9 % below that at 0.0625, which 0.03125 changes by 0.03 %: reference is the "
+       "converged one; fast takes whole pore volumes a substep, a quarter of balanced's solves"},
       {"liquid.delaunay_tolerance", "1e-4", "1e-8",
        "the network rebuild policy: fast rebuilds the pore network less often (a cell may be 1e-4 of its squared "
        "circumradius non-Delaunay), reference as soon as it is 1e-8 off"},

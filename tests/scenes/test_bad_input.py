@@ -390,6 +390,9 @@ CASES = [
     Case("pressure_entry_side_unknown", _pressure({"entry_side": "left"}), expect=["'liquid.entry_side'", "top"]),
     Case("pressure_tolerance_one", _pressure({"pressure_tolerance": 1}), expect=["'liquid.pressure_tolerance'"]),
     Case("pressure_too_few_grains", _pressure({}), expect=["'particles'", "pore network"]),
+    Case("pressure_substep_fill_above_one", _pressure({"substep_fill": 1.5}),
+         expect=["'liquid.substep_fill'", "(0, 1]", "1.5"]),
+    Case("pressure_substep_fill_zero", _pressure({"substep_fill": 0}), expect=["'liquid.substep_fill'", "> 0"]),
     # command line
     Case("set_without_equals", args=["--set", "solver.tolerance"], names_scene=False,
          expect=["--set", "solver.tolerance", "KEY=VALUE"]),

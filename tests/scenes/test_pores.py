@@ -230,6 +230,38 @@ def test_extreme_reservoir_pressures_keep_every_content_non_negative(tmp_path, r
     assert drift < 1e-10
 
 
+def test_the_fill_per_substep_converges_at_first_order_and_conserves_liquid(tmp_path, run_wetcd):
+    """liquid.substep_fill bounds a cell's content change in a substep (the menisci's capacitance is
+    linearised over it, fills and drains are checked between substeps). The liquid volume against
+    time, against a run at 1/64: the error falls about in proportion to the fill (here 1.7 %, 0.43 %
+    and 0.10 % of the final volume at 1, 1/4 and 1/16), and at every fill, fast's 1 included, the
+    volume equals the inflow and no content goes negative."""
+    scene, _ = imbibition_scene(tmp_path / "f.yaml", "fill", steps=200, every=20)
+    scene.write_text(scene.read_text().replace("time: {dt: 1,", "time: {dt: 5,"))
+    fills = [1, 0.25, 0.0625, 0.015625]
+    volume = {}
+    for fill in fills:
+        out = tmp_path / f"fill_{fill}"
+        run_ok(run_wetcd, ["run", scene, "--output", out, "--set", f"liquid.substep_fill={fill}"])
+        s = read_series(out / "series.csv")
+        scale = np.max(np.abs(s["reservoir_inflow"]))
+        assert scale > 0
+        assert np.max(np.abs(s["liquid_volume"] - s["reservoir_inflow"])) < 1e-10 * scale, fill
+        with h5py.File(sorted(out.glob("snap_*.h5"))[-1], "r") as f:
+            state, content = f["/pores/cell_state"][...], f["/pores/cell_content"][...]
+            pore = np.abs(f["/pores/cell_volume"][...])
+        liquid = (state == 1) | (state == 2)
+        assert np.min(content[liquid] / pore[liquid]) > -1e-9, fill
+        volume[fill] = s["liquid_volume"]
+    finest = volume[fills[-1]]
+    error = {f: float(np.max(np.abs(volume[f] - finest)) / finest[-1]) for f in fills[:-1]}
+    print("largest liquid volume error against fill 1/64: " + ", ".join(f"{f:g}: {e:.2e}" for f, e in error.items()))
+    # a quarter of the fill: at most half the error (first order gives a quarter)
+    assert error[0.25] < 0.5 * error[1]
+    assert error[0.0625] < 0.5 * error[0.25]
+    assert error[0.0625] < 3e-3  # the reference preset's fill: within 0.3 % of the finest
+
+
 def rise(tmp_path, run_wetcd, rho_g, steps=300):
     # Long steps (dt = 500, t = 1.5e5, about ten times the time to rise half way): the run is about
     # the state at rest, and the step control halves where the front moves fast.

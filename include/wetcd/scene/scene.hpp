@@ -97,6 +97,7 @@ struct LiquidSpec {
   double entry_depth = 0;    // length; resolved to the largest radius when not given
   double drainage_lambda = 0;
   double pressure_tolerance = 0;
+  double substep_fill = 0;        // pressure model: largest content change of a cell a substep / pore volume
   double delaunay_tolerance = 0;  // moving grains: rebuild trigger (relative circumsphere excess)
   // funicular model (Sec. 3.3, 4.2; liquid/funicular/funicular_keys.cpp)
   double epsilon = 0;             // Eq. 7

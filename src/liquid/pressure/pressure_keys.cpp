@@ -27,6 +27,11 @@ std::vector<scene::Parameter> pressure_parameters() {
        "(pressure model; chapter Sec. 3.3.2, best agreement with experiments at 0.15)."},
       {"liquid.pressure_tolerance", VT::Real, "1e-12", "-", B::Positive, false,
        "Relative residual at which the pressure solve (KSP, options prefix -pressure_) stops (pressure model)."},
+      {"liquid.substep_fill", VT::Real, "0.25", "-", B::Positive, false,
+       "Largest change of a front or filling pore cell's content in one substep of the pressure model, as a fraction "
+       "of its pore volume (at most 1): a substep that would change a cell by more is shortened. Fewer, longer "
+       "substeps at a larger value (fewer pressure solves a step); the menisci's capacitance is linearised over "
+       "a substep and fills and drains are checked only between substeps."},
       {"liquid.delaunay_tolerance", VT::Real, "1e-6", "-", B::Positive, false,
        "Moving grains (pressure and funicular models): the pore network is rebuilt once a vertex lies inside a neighbouring "
        "cell's circumsphere by more than this fraction of its squared radius, or a cell turns over."},
@@ -41,6 +46,9 @@ void read_pressure_keys(const scene::LiquidKeys& keys, scene::LiquidSpec& L) {
   L.drainage_lambda = lq["drainage_lambda"].as<double>();
   L.pressure_tolerance = lq["pressure_tolerance"].as<double>();
   if (!(L.pressure_tolerance < 1)) keys.fail("liquid.pressure_tolerance", "expected a value in (0, 1)");
+  L.substep_fill = lq["substep_fill"].as<double>();
+  if (!(L.substep_fill <= 1))
+    keys.fail("liquid.substep_fill", "expected a fraction of a pore volume in (0, 1], got " + std::to_string(L.substep_fill));
   L.delaunay_tolerance = lq["delaunay_tolerance"].as<double>();
   if (!(L.delaunay_tolerance < 1)) keys.fail("liquid.delaunay_tolerance", "expected a value in (0, 1)");
   if (keys.active) {
@@ -64,7 +72,7 @@ std::string pressure_reference() {
         "| `pores_filled`, `pores_drained` | - | pores imbibed (i3, i4), and full pores whose menisci drained "
         "(d1) so that they are filling again, since the previous row |\n"
         "| `liquid_substeps` | - | substeps of the last step (a substep in which a front or filling cell would "
-        "change its content by more than a quarter of its pore volume is shortened) |\n"
+        "change its content by more than `liquid.substep_fill` of its pore volume is shortened) |\n"
         "| `network_rebuilds` | - | moving grains: pore networks triangulated anew since the previous row (no "
         "longer Delaunay, `liquid.delaunay_tolerance`, or a checkpoint written) |\n"
         "| `liquid_force` | force | moving grains: sum over the grains of the magnitude of the pore liquid's force "

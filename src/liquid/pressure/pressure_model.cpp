@@ -86,6 +86,7 @@ void PressureModel::build(SimulationState& state) {
   par.entry_depth = scene_.liquid.entry_depth;
   par.drainage_lambda = L.drainage_lambda;
   par.tolerance = L.pressure_tolerance;
+  par.substep_fill = L.substep_fill;
   imbibition_ = std::make_shared<pores::PressureImbibition>(std::move(net), par, comm_);
   if (!scene_.fixed) {
     pore_coupling_ = std::make_shared<PoreGrainCoupling>(std::move(slot_id));

@@ -48,6 +48,7 @@ TEST(Presets, BalancedIsTheDefaultAndResolvesToTheTablesDefaults) {
   EXPECT_FALSE(none.liquid.table_force);
   EXPECT_DOUBLE_EQ(none.liquid.pressure_tolerance, 1e-12);
   EXPECT_DOUBLE_EQ(none.liquid.delaunay_tolerance, 1e-6);
+  EXPECT_DOUBLE_EQ(none.liquid.substep_fill, 0.25);
   EXPECT_DOUBLE_EQ(none.max_step_displacement, 0.25);
   // The same scene in every respect, the fingerprint included (checkpoints stay usable).
   EXPECT_EQ(wetcd::scene::emit_resolved(none), wetcd::scene::emit_resolved(balanced));
@@ -66,6 +67,7 @@ TEST(Presets, FastAndReferenceGiveTheirValues) {
   EXPECT_FALSE(fast.liquid.table_force);
   EXPECT_DOUBLE_EQ(fast.liquid.pressure_tolerance, 1e-8);
   EXPECT_DOUBLE_EQ(fast.liquid.delaunay_tolerance, 1e-4);
+  EXPECT_DOUBLE_EQ(fast.liquid.substep_fill, 1.0);
   EXPECT_DOUBLE_EQ(fast.max_step_displacement, 0.4);
   EXPECT_EQ(resolution(fast, "solver.tolerance").source, "preset fast");
   EXPECT_EQ(resolution(fast, "solver.tolerance").value, "1e-3");
@@ -76,6 +78,7 @@ TEST(Presets, FastAndReferenceGiveTheirValues) {
   EXPECT_EQ(ref.solver.criterion, wetcd::scene::SolverSpec::Criterion::Violation);
   EXPECT_TRUE(ref.liquid.table_force);
   EXPECT_DOUBLE_EQ(ref.liquid.delaunay_tolerance, 1e-8);
+  EXPECT_DOUBLE_EQ(ref.liquid.substep_fill, 0.0625);
   EXPECT_DOUBLE_EQ(ref.max_step_displacement, 0.05);
   // The resolved scene holds the values (what scene.resolved.yaml records).
   EXPECT_EQ(ref.resolved["liquid"]["bridge_force"].as<std::string>(), "table");
@@ -119,9 +122,10 @@ TEST(Presets, ThePresetIsNotPhysicsButWhatItResolvesToIs) {
   const auto fast = parse_scene(with("accuracy: fast\n"), "s.yaml");
   const auto balanced = parse_scene(kBase, "s.yaml");
   const auto fast_as_balanced = parse_scene(
-      with("accuracy: fast\nliquid: {pressure_tolerance: 1e-12, delaunay_tolerance: 1e-6}\n"), "s.yaml");
+      with("accuracy: fast\nliquid: {pressure_tolerance: 1e-12, delaunay_tolerance: 1e-6, substep_fill: 0.25}\n"),
+      "s.yaml");
   EXPECT_EQ(fast_as_balanced.physics_hash, balanced.physics_hash);
-  EXPECT_NE(fast.physics_hash, balanced.physics_hash);  // pressure and delaunay tolerances are physics keys
+  EXPECT_NE(fast.physics_hash, balanced.physics_hash);  // pressure and delaunay tolerances, substep fill: physics keys
   const auto ref = parse_scene(with("accuracy: reference\n"), "s.yaml");
   EXPECT_NE(ref.physics_hash, balanced.physics_hash);  // the bridge law
 }
