@@ -17,6 +17,12 @@ The runs are shortened (--scale multiplies the steps):
                     (wetcd_post.liquid.directory_diffusion, 20 bins)
   imbibition_front  600 steps (t = 12000); the front height against time (largest difference from
                     the reference over the series rows) and the liquid volume at the end
+  funicular_lid     100 steps (input/funicular_lid.yaml: funicular liquid on 600 grains settling under
+                    a stress lid, the network rebuilt as they move); the liquid's force on the grains
+                    at the end and the lid's position against time (largest difference / R)
+  morphology        700 steps (input/morphology.yaml, condensation on 2000 fixed grains to Wc = 0.071);
+                    the share of the liquid held by clusters rather than bridges at the end and the
+                    liquid content at which the first cluster forms
   trimer            1600 steps, as shipped (input/trimer.yaml: condensation on three fixed grains);
                     the liquid volume per 3 R^3 when the trimer forms and the bridges' pressure
                     just before (Fig. 13)
@@ -131,9 +137,34 @@ TRIMER = SceneBench(
     name="trimer", file="input/trimer.yaml", steps=1600, dt=1, every=1, snapshot_every=0, headline="v_form",
     variants=preset_variants([]) + dt_variants(2.0, 0.5, 0.25))
 
-SCENES = {s.name: s for s in (DEPOSITION, SHEAR_CELL, IMBIBITION, TRIMER)}
+# Funicular liquid on moving grains under a stress lid: the one shipped scene whose pore network
+# follows the grains, so the one where liquid.delaunay_tolerance (when the network is rebuilt)
+# acts. 100 steps: the packing settles under the lid (its first 80 steps cap at the scene's 2000
+# sweeps) with 1 trimer and about 1990 bridges throughout, and the network is rebuilt about 40 times.
+FUNICULAR_LID = SceneBench(
+    name="funicular_lid", file="input/funicular_lid.yaml", steps=100, dt=0.05, every=10, snapshot_every=0, radius=0.5,
+    headline="liquid_force",
+    variants=preset_variants(FREE_SOLVER) + [
+        Variant("shipped (tolerance 1e-6, cap 2000)", "scene", []),
+        Variant("delaunay tolerance 1e-2", "liquid.delaunay_tolerance", ["liquid.delaunay_tolerance=1e-2"]),
+        Variant("delaunay tolerance 1e-4", "liquid.delaunay_tolerance", ["liquid.delaunay_tolerance=1e-4"]),
+        Variant("delaunay tolerance 1e-8", "liquid.delaunay_tolerance", ["liquid.delaunay_tolerance=1e-8"]),
+    ] + dt_variants(2.0, 0.5))
 
-HEADLINE_NAMES = {"floor_force": "floor force (last 10 %): |relative error|",
+# The morphology study of the funicular model (input/morphology.yaml: condensation on 2000 fixed
+# grains): 700 steps reach Wc = 0.071, past the first clusters (step 560, Wc = 0.057). As on the
+# trimer, fixed grains leave the solver keys nothing to do; dt sets how much liquid condenses
+# between two relaxations of the criteria.
+MORPHOLOGY = SceneBench(
+    name="morphology", file="input/morphology.yaml", steps=700, dt=1, every=10, snapshot_every=0,
+    fixed_grains=True, headline="cluster_share",
+    variants=preset_variants([]) + dt_variants(2.0, 0.5, 0.25))
+
+SCENES = {s.name: s for s in (DEPOSITION, SHEAR_CELL, IMBIBITION, TRIMER, FUNICULAR_LID, MORPHOLOGY)}
+
+HEADLINE_NAMES = {"cluster_share": "share of the liquid in clusters (not bridges), last row: |relative error|",
+                  "liquid_force": "liquid force on the grains, last row: |relative error|",
+                  "floor_force": "floor force (last 10 %): |relative error|",
                   "mu_eff": "lid's mu_eff = F_x / F_z: |relative error|",
                   "front": "front height: largest |error| / R",
                   "v_form": "liquid volume at the trimer's formation: |relative error|"}
@@ -252,6 +283,14 @@ def errors(scene: SceneBench, q: dict, ref: dict) -> dict:
         return {"mu_eff": (q["mu_eff"] - ref["mu_eff"]) / ref["mu_eff"], "D": (q["D"] - ref["D"]) / ref["D"]}
     if scene.name == "trimer":
         return {"v_form": (q["v_form"] - ref["v_form"]) / ref["v_form"], "p_max": (q["p_max"] - ref["p_max"]) / ref["p_max"]}
+    if scene.name == "morphology":
+        return {"cluster_share": (q["cluster_share"] - ref["cluster_share"]) / ref["cluster_share"],
+                "first_cluster_content": (q["first_cluster_content"] - ref["first_cluster_content"])
+                / ref["first_cluster_content"]}
+    if scene.name == "funicular_lid":
+        lid_ref = np.interp(q["time"], ref["time"], ref["lid"])
+        return {"liquid_force": (q["liquid_force"] - ref["liquid_force"]) / ref["liquid_force"],
+                "lid": float(np.max(np.abs(q["lid"] - lid_ref))) / scene.radius}
     front_ref = np.interp(q["time"], ref["time"], ref["front"])
     return {"front": float(np.max(np.abs(q["front"] - front_ref))) / scene.radius,
             "liquid_volume": (q["liquid_volume"] - ref["liquid_volume"]) / ref["liquid_volume"]}
@@ -269,7 +308,27 @@ def trimer_quantities(out: Path) -> dict:
             "p_max": float(s["largest_body_pressure"][form - 1]), "t_form": float(s["time"][form])}
 
 
-QUANTITIES = {"deposition": deposition_quantities, "shear_cell": shear_cell_quantities,
+def funicular_lid_quantities(out: Path) -> dict:
+    s = read_series(out)
+    drift = (s["liquid_volume"] - s["liquid_volume"][0]) / s["liquid_volume"][0]
+    return {"time": s["time"], "lid": s["wall.lid.position"], "liquid_force": float(s["liquid_force"][-1]),
+            "lid_final": float(s["wall.lid.position"][-1]), "rebuilds": int(np.sum(s["network_rebuilds"])),
+            "n_bridges": float(s["n_bridges"][-1]), "n_trimers": float(s["n_trimers"][-1]),
+            "liquid_drift": float(np.max(np.abs(drift))),
+            "mean_sweeps": float(np.mean(s["iterations"][s["step"] > 0])),
+            "capped_steps": int(np.sum(s["capped_steps"]))}
+
+
+def morphology_quantities(out: Path) -> dict:
+    s = read_series(out)
+    on = np.nonzero(s["clusters"] > 0)[0]
+    volume = s["liquid_volume"][-1]
+    return {"cluster_share": float(1.0 - s["v_bridges"][-1] / volume), "content": float(s["liquid_content"][-1]),
+            "clusters": float(s["clusters"][-1]),
+            "first_cluster_content": float(s["liquid_content"][on[0]]) if on.size else float("nan")}
+
+
+QUANTITIES = {"morphology": morphology_quantities, "funicular_lid": funicular_lid_quantities, "deposition": deposition_quantities, "shear_cell": shear_cell_quantities,
               "imbibition_front": imbibition_quantities, "trimer": trimer_quantities}
 
 
@@ -394,7 +453,9 @@ def main() -> int:
         for r in mine:
             extra = []
             for k in ("mean_sweeps", "capped_steps", "max_overlap", "mu_eff", "D", "D_stderr", "liquid_drift",
-                      "liquid_volume", "balance", "pressure_iterations", "v_form", "p_max", "t_form"):
+                      "liquid_volume", "balance", "pressure_iterations", "v_form", "p_max", "t_form",
+                      "rebuilds", "n_bridges", "n_trimers", "lid_final", "liquid_force", "cluster_share",
+                      "content", "clusters", "first_cluster_content"):
                 if k in r:
                     extra.append(f"{k} {r[k]:.4g}")
             print(f"| {r['variant']} | {r['knob']} | {r['wall_seconds']:.1f} | {r['cost_vs_reference']:.3f} | "
