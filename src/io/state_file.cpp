@@ -204,15 +204,6 @@ void write_datasets(DatasetWriter& file, const StateRecord& s, bool film_in_file
   file.write_1d<std::int32_t>("/decomposition/bin_owner", s.bin_owner, bins);
 }
 
-// HDF5 1.10 cannot survive a write that fails for want of space: the file it fails to close
-// stays registered, and the library crashes on it (H5Fclose, or its clean-up at MPI finalisation;
-// see hdf5_file_abandoned). So the room is claimed on disk first: posix_fallocate of the
-// temporary proves the file's size is free (a full disk or a file-size limit is then an error
-// before HDF5 writes a byte). The HDF5 create truncates the temporary, which gives the room back;
-// hold_room takes it again, without changing the file's size, before any data is written, so
-// that another process filling the disk meanwhile cannot fail the writes (docs/VALIDATION.md,
-// "Full disks"). Collective; throws AtomicWriteError (removing the temporary) when the room is
-// not there. Returns the bytes claimed.
 // Rank 0: allocates the first `bytes` of the temporary; an empty string, or what went wrong.
 // Claim: creates (truncates) the file and sets its size (posix_fallocate, which also meets a
 // file-size limit). Hold: the file exists and keeps its size (FALLOC_FL_KEEP_SIZE); a file system
@@ -231,6 +222,15 @@ std::string allocate_room(const std::string& temporary, std::uint64_t bytes, Roo
          " bytes for " + temporary + ": " + std::strerror(cause);
 }
 
+// HDF5 1.10 cannot survive a write that fails for want of space: the file it fails to close
+// stays registered, and the library crashes on it (H5Fclose, or its clean-up at MPI finalisation;
+// see hdf5_file_abandoned). So the room is claimed on disk first: posix_fallocate of the
+// temporary proves the file's size is free (a full disk or a file-size limit is then an error
+// before HDF5 writes a byte). The HDF5 create truncates the temporary, which gives the room back;
+// hold_room takes it again, without changing the file's size, before any data is written, so
+// that another process filling the disk meanwhile cannot fail the writes (docs/VALIDATION.md,
+// "Full disks"). Collective; throws AtomicWriteError (removing the temporary) when the room is
+// not there. Returns the bytes claimed.
 std::uint64_t reserve_room(const std::string& path, const std::string& temporary, const StateRecord& s,
                            bool film_in_file, bool glue_in_file, const parallel::Communicator& comm) {
   DatasetWriter count(nullptr, comm);

@@ -232,7 +232,8 @@ const std::vector<PresetValues>& accuracy_presets() {
       {"liquid.substep_fill", "1", "0.0625",
        "pressure model. On the imbibition front (300 steps) the liquid volume at a fill of 0.125, 0.25 and 1 a "
        "substep is 1.2, 4.5 and 4.9 % below that at 0.0625, which 0.03125 changes by 0.03 %: reference is the "
-       "converged one; fast takes whole pore volumes a substep, a quarter of balanced's solves"},
+       "converged one; fast takes whole pore volumes a substep: at 600 steps 0.18 of reference's wall time, its liquid "
+       "volume 4.6 % short (docs/PERFORMANCE.md)"},
       {"liquid.delaunay_tolerance", "1e-4", "1e-8",
        "the network rebuild policy: fast rebuilds the pore network less often (a cell may be 1e-4 of its squared "
        "circumradius non-Delaunay), reference as soon as it is 1e-8 off"},

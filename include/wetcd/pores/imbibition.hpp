@@ -56,7 +56,7 @@ struct ImbibitionParameters {
   double entry_depth = 0;         // length
   double drainage_lambda = 0;
   double tolerance = 0;           // relative residual of the pressure solve
-  double substep_fill = 0.25;     // largest content change of a cell in a substep, of its pore volume
+  double substep_fill = 0;        // largest content change of a cell in a substep, of its pore volume
 };
 
 struct ImbibitionReport {

@@ -82,6 +82,7 @@ ImbibitionParameters parameters() {
   p.entry_top = true;  // liquid.entry_side: top
   p.drainage_lambda = scene::default_number("liquid.drainage_lambda");
   p.tolerance = scene::default_number("liquid.pressure_tolerance");
+  p.substep_fill = scene::default_number("liquid.substep_fill");
   p.reservoir_pressure = -3;
   p.entry_depth = 0.4;
   return p;
